@@ -1,0 +1,3 @@
+from garmentkit.cli.app import main
+
+main()

@@ -1,0 +1,125 @@
+"""``BodyModel`` over anny (Apache-2.0, ships its data; no SMPL, no download).
+
+anny is built with ``topology="anny-full"`` so MakeHuman's helper geometry (the ``helper-tights``
+bodysuit and ``helper-skirt`` tube) is shaped and posed with the body; the built-in garments are cut
+from it. The body surface is the ``body`` group (the first ``BODY_VERTEX_COUNT`` vertices).
+The model data is cached under ``garmentkit.paths.cache_dir() / "anny"`` (first build about a
+minute and about 900 MB, later builds a few seconds).
+"""
+
+import os
+
+import numpy as np
+import torch
+
+from garmentkit.body.model import BodyModel, BodyState
+from garmentkit.paths import cache_dir
+
+BODY_VERTEX_COUNT = 13380
+#: Canonical body: a young adult of average build, halfway between the female and male ends.
+CANONICAL_PHENOTYPE = {"gender": 0.5, "age": 0.8, "muscle": 0.5, "weight": 0.5, "height": 0.5, "proportions": 0.5}
+
+
+def _import_anny():
+    os.environ.setdefault("ANNY_CACHE_DIR", str(cache_dir() / "anny"))
+    import anny
+    import anny.paths
+
+    anny.paths.set_anny_cache_path(os.environ["ANNY_CACHE_DIR"])
+    return anny
+
+
+def _quads_to_triangles(quads: np.ndarray) -> np.ndarray:
+    """Split quads (Q, 4) into triangles (2Q, 3); degenerate quads (repeated index) become one."""
+    tris = np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+    keep = (tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])
+    return tris[keep]
+
+
+class AnnyBodyModel(BodyModel):
+    """The anny body in garmentkit's canonical frame, float32 on the CPU."""
+
+    name = "anny"
+
+    def __init__(self) -> None:
+        anny = _import_anny()
+        import anny.utils.obj_utils as obj_utils
+        from anny.paths import get_anny_root_dir
+
+        model = anny.Anny(topology="anny-full", skinning_method="lbs").to(dtype=torch.float32)
+        model.eval()
+        self._model = model
+        self.bone_labels = list(model.bone_labels)
+        self.shape_names = list(model.phenotype_labels)
+        regressor = anny.KeypointsRegressor.coco(model)
+        self.keypoint_names = list(regressor.labels)
+        weights = regressor.regression_weights.detach().numpy().astype(np.float32)
+        weights = weights[:, :BODY_VERTEX_COUNT]
+        self._regressor = weights / weights.sum(axis=1, keepdims=True)
+        _, _, groups = obj_utils.load_obj_file(str(get_anny_root_dir() / "data/mpfb2/3dobjs/base.obj"), dtype=torch.float32)
+        self._group_quads = {name: g["face_vertex_indices"].numpy().astype(np.int64) for name, g in groups.items()}
+        self._faces = _quads_to_triangles(self._group_quads["body"])
+        self._canonical_shape = np.array([CANONICAL_PHENOTYPE[n] for n in self.shape_names], dtype=np.float32)
+        full_weights = model.dense_vertex_bone_weights.detach().numpy().astype(np.float32)
+        self._skinning = full_weights[:BODY_VERTEX_COUNT]
+        self._full_skinning = full_weights
+        with torch.no_grad():
+            rest = model(phenotype_kwargs=torch.from_numpy(self._canonical_shape)[None])
+        self._full_rest = rest["vertices"][0].numpy().astype(np.float32)
+        self._rest_joints = rest["rest_bone_heads"][0].numpy().astype(np.float32)
+        self._rest_keypoints = self._regressor @ self._full_rest[:BODY_VERTEX_COUNT]
+
+    @property
+    def faces(self) -> np.ndarray:
+        return self._faces
+
+    @property
+    def rest_vertices(self) -> np.ndarray:
+        return self._full_rest[:BODY_VERTEX_COUNT]
+
+    @property
+    def rest_joints(self) -> np.ndarray:
+        return self._rest_joints
+
+    @property
+    def rest_keypoints(self) -> np.ndarray:
+        return self._rest_keypoints
+
+    @property
+    def skinning_weights(self) -> np.ndarray:
+        return self._skinning
+
+    @property
+    def keypoint_regressor(self) -> np.ndarray:
+        return self._regressor
+
+    @property
+    def canonical_shape(self) -> np.ndarray:
+        return self._canonical_shape
+
+    def _full_forward(self, pose: torch.Tensor | None, shape: torch.Tensor | None) -> tuple[torch.Tensor, torch.Tensor]:
+        if shape is None:
+            shape = torch.from_numpy(self._canonical_shape)[None]
+        if pose is None:
+            pose = self.identity_pose(shape.shape[0])
+        out = self._model(pose_parameters=pose, phenotype_kwargs=shape)
+        transforms = out["bone_poses"] @ torch.linalg.inv(out["rest_bone_poses"])
+        return out["vertices"], transforms
+
+    def forward(self, pose: torch.Tensor | None = None, shape: torch.Tensor | None = None) -> BodyState:
+        vertices, transforms = self._full_forward(pose, shape)
+        body = vertices[:, :BODY_VERTEX_COUNT]
+        keypoints = torch.einsum("kv,bvd->bkd", torch.from_numpy(self._regressor), body)
+        return BodyState(vertices=body, keypoints=keypoints, bone_transforms=transforms)
+
+    # anny-specific: MakeHuman helper geometry, used to make the built-in garments.
+    def helper_mesh(self, group: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Canonical helper geometry ``group`` (e.g. ``helper-tights``): (vertices, quads, skinning).
+
+        Quads index the returned vertices; skinning is (N, J) like ``skinning_weights``.
+        """
+        if group not in self._group_quads:
+            raise KeyError(f"anny has no mesh group '{group}'")
+        quads = self._group_quads[group]
+        used, inverse = np.unique(quads, return_inverse=True)
+        return self._full_rest[used], inverse.reshape(quads.shape), self._full_skinning[used]

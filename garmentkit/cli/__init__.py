@@ -1,0 +1,1 @@
+"""The ``garmentkit`` command line (Typer)."""

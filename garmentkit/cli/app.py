@@ -1,0 +1,58 @@
+"""The single ``garmentkit`` command. Every subcommand takes Hydra overrides after its arguments:
+``garmentkit <command> [ARGS] key=value ...`` (see ``conf/config.yaml``)."""
+
+import os
+import sys
+
+import typer
+
+from garmentkit.errors import GarmentkitError
+
+app = typer.Typer(
+    name="garmentkit",
+    help="Put a 3D garment onto the person in a single photo (CRNet clothes retargeting).\n\n"
+    "Every command accepts config overrides after its arguments, e.g. `garmentkit show-garment dress "
+    "garment_build.contact_threshold_m=0.015`; see conf/config.yaml for the keys.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+OVERRIDES_HELP = "Config overrides, key=value (see conf/config.yaml)."
+
+
+def _register_commands() -> None:
+    from garmentkit.cli import garments, setup
+    from garmentkit.plugins.manager import plugin_manager
+
+    garments.register(app)
+    setup.register(app)
+    plugin_manager().hook.register_commands(cli=app)
+
+
+def main() -> None:
+    """Entry point: run the CLI; user errors become one line on stderr and an exit code."""
+    debug = bool(os.environ.get("GARMENTKIT_DEBUG"))
+    try:
+        _register_commands()
+        app()  # standalone: usage errors print Typer's usage message and exit with code 2
+    except GarmentkitError as exc:
+        if debug:
+            raise
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(exc.exit_code)
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        sys.exit(130)
+    except OSError as exc:
+        if debug:
+            raise
+        print(f"error: {exc.strerror or exc}{': ' + str(exc.filename) if exc.filename else ''}", file=sys.stderr)
+        sys.exit(1)
+    except Exception as exc:  # last resort: still one line, with a way to see the traceback
+        if debug:
+            raise
+        print(f"error: internal error ({type(exc).__name__}: {' '.join(str(exc).split())[:200]}); "
+              "set GARMENTKIT_DEBUG=1 for the traceback and please report it", file=sys.stderr)
+        sys.exit(1)

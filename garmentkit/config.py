@@ -1,0 +1,53 @@
+"""Compose the Hydra config from ``conf/`` plus command-line overrides, and validate it."""
+
+from collections.abc import Sequence
+
+from hydra import compose, initialize_config_dir
+from hydra.core.config_store import ConfigStore
+from hydra.core.global_hydra import GlobalHydra
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import ConfigAttributeError
+
+from garmentkit.config_schema import GarmentkitConfig
+from garmentkit.errors import ConfigError
+from garmentkit.paths import CONF_DIR
+
+ConfigStore.instance().store(name="garmentkit_schema", node=GarmentkitConfig)
+
+
+def _describe(exc: BaseException, override_keys: Sequence[str]) -> str:
+    """One line naming the bad key and why, from Hydra's/OmegaConf's exception chain."""
+    chain = []
+    while exc is not None:
+        chain.append(exc)
+        exc = exc.__cause__ or exc.__context__
+    for item in chain:  # OmegaConf errors carry the full key of the offending value
+        full_key = getattr(item, "full_key", None)
+        if full_key:
+            reason = str(item).split("\n")[0].strip()
+            if isinstance(item, ConfigAttributeError):
+                return f"unknown config key '{full_key}' (see conf/config.yaml for the keys)"
+            return f"bad value for config key '{full_key}': {reason}"
+    first = str(chain[0]).split("\n")[0].strip() if chain else "invalid configuration"
+    return f"bad config override ({', '.join(override_keys)}): {first}"
+
+
+def load_config(overrides: Sequence[str] = ()) -> DictConfig:
+    """Compose ``conf/config.yaml`` with ``overrides`` (``key=value``); raise ``ConfigError`` if bad."""
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"unexpected argument '{item}': config overrides look like key=value")
+        if item.startswith(("+", "~")):
+            raise ConfigError(f"override '{item}': adding or deleting config keys is not supported")
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
+            cfg = compose(config_name="config", overrides=list(overrides))
+        OmegaConf.to_object(cfg)  # runs the schema's range checks (__post_init__)
+    except ConfigError:
+        raise
+    except Exception as exc:  # Hydra and OmegaConf raise many types; all mean a bad override
+        raise ConfigError(_describe(exc, list(overrides))) from exc
+    finally:
+        GlobalHydra.instance().clear()
+    return cfg

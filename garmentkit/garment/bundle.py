@@ -1,0 +1,198 @@
+"""The garment bundle format: a folder with ``garment.yaml``, the template mesh and derived data.
+
+``garment.yaml`` (declarative)::
+
+    format_version: 1
+    name: tshirt                 # = folder name
+    kind: top                    # top | dress | skirt | pants | other
+    description: ...
+    body_model: anny             # the body whose canonical A-pose frame the mesh is in
+    units: m                     # metres, Z up, body faces -Y (see garmentkit.body.model)
+    template: template.obj       # triangle mesh
+    derived: derived.npz         # contacts, anchors, skinning (see GarmentBinding)
+    output_size: 3120            # vertex count = network output size
+    segmentation_classes: [upper_clothes]
+    preview: preview.png
+    source: {...}                # how the template was made (generator or imported OBJ)
+    checkpoint: null             # trained CRNet weights (safetensors), relative path, when trained
+
+Every array in ``derived.npz`` is loaded with ``allow_pickle=False``.
+"""
+
+import shutil
+import tempfile
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import trimesh
+import yaml
+
+from garmentkit.errors import BundleError
+from garmentkit.garment.binding import GarmentBinding
+from garmentkit.plugins.registry import BUNDLE_FILE, garment_path
+
+FORMAT_VERSION = 1
+KINDS = ("top", "dress", "skirt", "pants", "other")
+SEGMENTATION_CLASSES = ("upper_clothes", "dress", "skirt", "pants")
+TEMPLATE_FILE = "template.obj"
+DERIVED_FILE = "derived.npz"
+PREVIEW_FILE = "preview.png"
+
+
+@dataclass
+class GarmentSpec:
+    """The declarative part of a bundle (``garment.yaml``)."""
+
+    name: str
+    kind: str
+    output_size: int
+    segmentation_classes: list[str]
+    description: str = ""
+    body_model: str = "anny"
+    units: str = "m"
+    template: str = TEMPLATE_FILE
+    derived: str = DERIVED_FILE
+    preview: str = PREVIEW_FILE
+    source: dict[str, Any] = field(default_factory=dict)
+    checkpoint: str | None = None
+    format_version: int = FORMAT_VERSION
+
+
+@dataclass
+class GarmentBundle:
+    """A loaded, validated garment: spec, canonical template mesh and its binding to the body."""
+
+    path: Path
+    spec: GarmentSpec
+    vertices: np.ndarray  # (M, 3) float32, canonical frame, metres
+    faces: np.ndarray  # (F, 3) int64
+    binding: GarmentBinding
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def output_size(self) -> int:
+        return self.spec.output_size
+
+    def file(self, relative: str) -> Path:
+        return self.path / relative
+
+
+def _fail(path: Path, message: str) -> None:
+    raise BundleError(f"garment bundle {path}: {message}")
+
+
+def _read_spec(path: Path) -> GarmentSpec:
+    spec_file = path / BUNDLE_FILE
+    if not spec_file.is_file():
+        _fail(path, f"missing {BUNDLE_FILE}")
+    try:
+        raw = yaml.safe_load(spec_file.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        _fail(path, f"{BUNDLE_FILE} is not readable YAML ({' '.join(str(exc).split())[:120]})")
+    if not isinstance(raw, dict):
+        _fail(path, f"{BUNDLE_FILE} must be a mapping")
+    known = set(GarmentSpec.__dataclass_fields__)
+    unknown = sorted(set(raw) - known)
+    if unknown:
+        _fail(path, f"{BUNDLE_FILE} has unknown keys {unknown}")
+    missing = sorted(k for k in ("name", "kind", "output_size", "segmentation_classes") if k not in raw)
+    if missing:
+        _fail(path, f"{BUNDLE_FILE} lacks {missing}")
+    spec = GarmentSpec(**raw)
+    if spec.format_version != FORMAT_VERSION:
+        _fail(path, f"format_version {spec.format_version} is not supported (expected {FORMAT_VERSION})")
+    if spec.kind not in KINDS:
+        _fail(path, f"kind '{spec.kind}' is not one of {list(KINDS)}")
+    if spec.units != "m":
+        _fail(path, f"units '{spec.units}': bundles are stored in metres ('m')")
+    bad = [c for c in spec.segmentation_classes if c not in SEGMENTATION_CLASSES]
+    if not spec.segmentation_classes or bad:
+        _fail(path, f"segmentation_classes must be a non-empty subset of {list(SEGMENTATION_CLASSES)}")
+    for key in ("template", "derived", "preview", "checkpoint"):
+        value = getattr(spec, key)
+        if value is not None and (Path(value).is_absolute() or ".." in Path(value).parts):
+            _fail(path, f"{key} '{value}' must be a path inside the bundle")
+    return spec
+
+
+def _read_mesh(path: Path, spec: GarmentSpec) -> tuple[np.ndarray, np.ndarray]:
+    mesh_file = path / spec.template
+    if not mesh_file.is_file():
+        _fail(path, f"missing template mesh {spec.template}")
+    try:
+        mesh = trimesh.load(mesh_file, file_type="obj", process=False, force="mesh")
+    except Exception as exc:  # trimesh raises many types on a corrupt file
+        _fail(path, f"template mesh {spec.template} is unreadable ({type(exc).__name__})")
+    vertices = np.asarray(mesh.vertices, dtype=np.float32)
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    if len(vertices) == 0 or len(faces) == 0:
+        _fail(path, f"template mesh {spec.template} is empty")
+    if not np.isfinite(vertices).all():
+        _fail(path, f"template mesh {spec.template} has NaN or infinite vertices")
+    if len(vertices) != spec.output_size:
+        _fail(path, f"output_size {spec.output_size} != {len(vertices)} template vertices")
+    return vertices, faces
+
+
+def load_bundle(path: Path) -> GarmentBundle:
+    """Load and validate the bundle in ``path``; any problem is a one-line ``BundleError``."""
+    path = Path(path)
+    if not path.is_dir():
+        raise BundleError(f"garment bundle {path}: not a directory")
+    spec = _read_spec(path)
+    if spec.name != path.name:
+        _fail(path, f"name '{spec.name}' differs from the folder name '{path.name}'")
+    vertices, faces = _read_mesh(path, spec)
+    derived = path / spec.derived
+    if not derived.is_file():
+        _fail(path, f"missing derived data {spec.derived} (re-run `garmentkit add-garment` on the OBJ)")
+    try:
+        binding = GarmentBinding.load(derived, vertex_count=len(vertices))
+    except (OSError, ValueError, KeyError) as exc:
+        _fail(path, f"derived data {spec.derived} is invalid ({' '.join(str(exc).split())[:160]})")
+    if spec.checkpoint is not None and not (path / spec.checkpoint).is_file():
+        _fail(path, f"missing checkpoint {spec.checkpoint}")
+    return GarmentBundle(path=path, spec=spec, vertices=vertices, faces=faces, binding=binding)
+
+
+def load_garment(name: str) -> GarmentBundle:
+    """Load the registered garment ``name`` (built-in, added, or from a plugin)."""
+    return load_bundle(garment_path(name))
+
+
+def write_bundle(
+    target: Path, spec: GarmentSpec, vertices: np.ndarray, faces: np.ndarray, binding: GarmentBinding,
+    extra_files: dict[str, Path] | None = None,
+) -> Path:
+    """Write a complete bundle to ``target`` atomically (built in a temporary folder, then moved).
+
+    ``extra_files`` maps bundle-relative names to files to copy in (e.g. the preview PNG).
+    An existing bundle at ``target`` is replaced only once the new one is complete.
+    """
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    try:
+        mesh = trimesh.Trimesh(vertices=np.asarray(vertices, dtype=np.float64), faces=faces, process=False)
+        mesh.export(staging / spec.template, file_type="obj", include_normals=False, include_texture=False)
+        binding.save(staging / spec.derived)
+        for name, source in (extra_files or {}).items():
+            shutil.copyfile(source, staging / name)
+        text = yaml.safe_dump(asdict(spec), sort_keys=False)
+        (staging / BUNDLE_FILE).write_text(text)
+        if target.exists():
+            old = target.with_name(f".{target.name}.old")
+            shutil.rmtree(old, ignore_errors=True)
+            target.rename(old)
+            staging.rename(target)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            staging.rename(target)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return target

@@ -1,0 +1,123 @@
+"""Derive a garment's binding to the body (contacts, anchors, skinning) and its classes."""
+
+import numpy as np
+
+from garmentkit.body.model import PART_NAMES, BodyModel
+from garmentkit.errors import InputError
+from garmentkit.garment.binding import GarmentBinding
+from garmentkit.geometry import MeshQuery
+
+#: Keypoints an anchor on each body part may use: the part's own joints plus enough others to span
+#: 3D, so a region centroid is an exact affine combination in the canonical pose.
+_TRUNK = ["left_shoulder", "right_shoulder", "left_hip", "right_hip", "nose"]
+_ANCHOR_KEYPOINTS: dict[str, list[str]] = {
+    "head": _TRUNK, "neck": _TRUNK, "torso": _TRUNK, "pelvis": _TRUNK + ["left_knee", "right_knee"],
+    "shoulder_l": ["left_shoulder", "left_elbow", "right_shoulder", "left_hip", "nose"],
+    "shoulder_r": ["right_shoulder", "right_elbow", "left_shoulder", "right_hip", "nose"],
+    "upperarm_l": ["left_shoulder", "left_elbow", "right_shoulder", "left_hip"],
+    "upperarm_r": ["right_shoulder", "right_elbow", "left_shoulder", "right_hip"],
+    "forearm_l": ["left_elbow", "left_wrist", "left_shoulder", "left_hip"],
+    "forearm_r": ["right_elbow", "right_wrist", "right_shoulder", "right_hip"],
+    "hand_l": ["left_wrist", "left_elbow", "left_shoulder"],
+    "hand_r": ["right_wrist", "right_elbow", "right_shoulder"],
+    "thigh_l": ["left_hip", "left_knee", "right_hip", "left_shoulder"],
+    "thigh_r": ["right_hip", "right_knee", "left_hip", "right_shoulder"],
+    "calf_l": ["left_knee", "left_ankle", "left_hip", "left_heel"],
+    "calf_r": ["right_knee", "right_ankle", "right_hip", "right_heel"],
+    "foot_l": ["left_ankle", "left_heel", "left_big_toe", "left_small_toe"],
+    "foot_r": ["right_ankle", "right_heel", "right_big_toe", "right_small_toe"],
+}
+MIN_REGION_CONTACTS = 3
+
+
+def anchor_weights(target: np.ndarray, keypoints: np.ndarray, names: list[str], allowed: list[str]) -> np.ndarray:
+    """Affine weights (sum 1) over all ``names`` — nonzero only on ``allowed`` — whose combination
+    of ``keypoints`` is closest to ``target`` (minimum-norm when exact)."""
+    ids = [names.index(n) for n in allowed]
+    system = np.vstack([keypoints[ids].T, np.ones(len(ids))])  # (4, n)
+    rhs = np.append(target, 1.0)
+    solution, *_ = np.linalg.lstsq(system, rhs, rcond=None)
+    weights = np.zeros(len(names), dtype=np.float64)
+    weights[ids] = solution
+    weights /= weights.sum()
+    return weights.astype(np.float32)
+
+
+def _transfer_skinning(body: BodyModel, faces: np.ndarray, bary: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    tri = body.faces[faces]  # (M, 3) body vertex ids
+    dense = np.einsum("mc,mcj->mj", bary, body.skinning_weights[tri])
+    bones = np.argsort(-dense, axis=1)[:, :k]
+    weights = np.take_along_axis(dense, bones, axis=1).clip(min=0.0)
+    weights /= weights.sum(axis=1, keepdims=True)
+    return bones.astype(np.int64), weights.astype(np.float32)
+
+
+def bind_garment(vertices: np.ndarray, body: BodyModel, contact_threshold: float, skin_k: int) -> GarmentBinding:
+    """Bind a canonical-frame garment to ``body``; raises ``InputError`` if nothing touches it."""
+    query = MeshQuery(body.rest_vertices, body.faces)
+    near = query.closest(vertices)
+    tri = body.faces[near.faces]
+    corner = tri[np.arange(len(tri)), near.barycentric.argmax(axis=1)]
+    parts = body.vertex_parts[corner]
+    bones, weights = _transfer_skinning(body, near.faces, near.barycentric, skin_k)
+
+    contact = np.flatnonzero(near.distance <= contact_threshold)
+    if len(contact) == 0:
+        raise InputError(
+            f"no garment vertex is within {contact_threshold * 1000:.0f} mm of the body "
+            f"(closest is {near.distance.min() * 1000:.0f} mm): it is not on the body"
+        )
+    region_names, region_of_contact, region_weights = [], np.zeros(len(contact), dtype=np.int64), []
+    keypoint_names = list(body.keypoint_names)
+    for part_id in np.unique(parts[contact]):
+        members = parts[contact] == part_id
+        if members.sum() < MIN_REGION_CONTACTS:
+            region_of_contact[members] = -1
+            continue
+        part = PART_NAMES[part_id]
+        centroid = near.points[contact[members]].mean(axis=0)
+        region_of_contact[members] = len(region_names)
+        region_names.append(part)
+        region_weights.append(anchor_weights(centroid, body.rest_keypoints, keypoint_names, _ANCHOR_KEYPOINTS[part]))
+    keep = region_of_contact >= 0
+    contact, region_of_contact = contact[keep], region_of_contact[keep]
+    if len(contact) == 0:
+        raise InputError("the garment touches the body in too few places to derive contact regions")
+    return GarmentBinding(
+        contact_vertices=contact.astype(np.int64),
+        contact_body_faces=near.faces[contact],
+        contact_body_barycentric=near.barycentric[contact],
+        contact_region=region_of_contact,
+        region_names=np.array(region_names),
+        region_keypoint_weights=np.stack(region_weights),
+        keypoint_names=np.array(keypoint_names),
+        skin_bones=bones,
+        skin_weights=weights,
+        bone_labels=np.array(body.bone_labels),
+        vertex_parts=parts.astype(np.int64),
+        part_names=np.array(PART_NAMES),
+        body_distance=near.distance.astype(np.float32),
+    )
+
+
+def infer_kind(vertices: np.ndarray, binding: GarmentBinding, body: BodyModel) -> tuple[str, list[str]]:
+    """Garment kind and segmentation classes from the body parts it covers.
+
+    A garment over the thighs is a skirt/dress when it spans the gap between the legs in front at
+    mid-thigh height (one tube), and trousers when each leg has its own tube.
+    """
+    names = [str(n) for n in binding.part_names]
+    covered = {names[i] for i in np.unique(binding.vertex_parts)}
+    upper = bool(covered & {"torso", "shoulder_l", "shoulder_r", "upperarm_l", "upperarm_r"})
+    legs = {"thigh_l", "thigh_r"} <= covered
+    if not legs:
+        return ("top" if upper else "other"), ["upper_clothes"]
+    keypoints = dict(zip(body.keypoint_names, body.rest_keypoints))
+    hip_z = (keypoints["left_hip"][2] + keypoints["right_hip"][2]) / 2
+    knee_z = (keypoints["left_knee"][2] + keypoints["right_knee"][2]) / 2
+    mid_thigh = hip_z + 0.6 * (knee_z - hip_z)
+    band = (np.abs(vertices[:, 2] - mid_thigh) < 0.04) & (np.abs(vertices[:, 0]) < 0.025)
+    tube = bool(band.any())
+    if tube:
+        return ("dress", ["upper_clothes", "dress"]) if upper else ("skirt", ["skirt"])
+    return ("other", ["upper_clothes", "pants"]) if upper else ("pants", ["pants"])

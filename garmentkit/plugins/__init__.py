@@ -1,0 +1,1 @@
+"""Plugin system (pluggy): hook specifications, the plugin manager and the component registry."""

@@ -1,0 +1,1 @@
+"""Rendering and ray casting (open3d, headless)."""
