@@ -1,0 +1,97 @@
+"""The 2D body input ``s``: ONE representation for synthetic samples and real photos.
+
+Both sides produce a ``Body2D`` (keypoints in a square crop, their visibility, the person mask)
+and ``encode`` turns it into the network input, so training and test inputs cannot drift apart.
+The synthetic side projects the body model's keypoints (``body_keypoints_3d``); the image side maps
+a detector's landmarks onto ``KEYPOINT_NAMES``.
+
+Encoding (``encode``): one channel per limb in ``LIMBS`` (a soft line between two keypoints,
+scaled by their visibility; left and right limbs are separate channels) and a last channel with
+the person mask. Values in [0, 1], shape (len(LIMBS) + 1, R, R).
+"""
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+#: The shared keypoint set: COCO-17 order, then heels and big toes (MediaPipe has all of them).
+KEYPOINT_NAMES: tuple[str, ...] = (
+    "nose", "left_eye", "right_eye", "left_ear", "right_ear",
+    "left_shoulder", "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist",
+    "left_hip", "right_hip", "left_knee", "right_knee", "left_ankle", "right_ankle",
+    "left_heel", "right_heel", "left_big_toe", "right_big_toe",
+)
+KP = {name: i for i, name in enumerate(KEYPOINT_NAMES)}
+
+#: Limbs drawn into the input, as keypoint-name pairs.
+LIMBS: tuple[tuple[str, str], ...] = (
+    ("left_shoulder", "left_elbow"), ("left_elbow", "left_wrist"),
+    ("right_shoulder", "right_elbow"), ("right_elbow", "right_wrist"),
+    ("left_hip", "left_knee"), ("left_knee", "left_ankle"), ("left_ankle", "left_big_toe"),
+    ("right_hip", "right_knee"), ("right_knee", "right_ankle"), ("right_ankle", "right_big_toe"),
+    ("left_shoulder", "right_shoulder"), ("left_hip", "right_hip"),
+    ("left_shoulder", "left_hip"), ("right_shoulder", "right_hip"),
+    ("nose", "left_ear"), ("nose", "right_ear"),
+)
+CHANNELS = len(LIMBS) + 1
+
+
+@dataclass
+class Body2D:
+    """A person in a square crop of ``size`` pixels.
+
+    keypoints: (K, 2) float32 pixel (x, y) in the crop, K = len(KEYPOINT_NAMES);
+    visibility: (K,) float32 in [0, 1]; person_mask: (size, size) bool, or None if unknown.
+    """
+
+    keypoints: np.ndarray
+    visibility: np.ndarray
+    size: int
+    person_mask: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.keypoints.shape != (len(KEYPOINT_NAMES), 2) or self.visibility.shape != (len(KEYPOINT_NAMES),):
+            raise ValueError(f"Body2D needs ({len(KEYPOINT_NAMES)}, 2) keypoints and ({len(KEYPOINT_NAMES)},) visibility")
+
+
+def body_keypoints_3d(body_keypoints: np.ndarray, body_keypoint_names: list[str]) -> np.ndarray:
+    """Select ``KEYPOINT_NAMES`` from a body model's keypoints (..., K_body, 3)."""
+    index = [list(body_keypoint_names).index(name) for name in KEYPOINT_NAMES]
+    return body_keypoints[..., index, :]
+
+
+def encode(body: Body2D, resolution: int, line_width: float | None = None) -> np.ndarray:
+    """The network input (CHANNELS, resolution, resolution) float32 for one ``Body2D``."""
+    scale = resolution / body.size
+    width = line_width if line_width is not None else max(1.0, resolution / 42)
+    points = body.keypoints * scale
+    channels = np.zeros((CHANNELS, resolution, resolution), dtype=np.float32)
+    shift = 4  # sub-pixel precision for cv2.line
+    for c, (a, b) in enumerate(LIMBS):
+        weight = float(np.clip(min(body.visibility[KP[a]], body.visibility[KP[b]]), 0.0, 1.0))
+        if weight <= 0.0:
+            continue
+        p0 = np.round(points[KP[a]] * (1 << shift)).astype(np.int64)
+        p1 = np.round(points[KP[b]] * (1 << shift)).astype(np.int64)
+        canvas = np.zeros((resolution, resolution), dtype=np.float32)
+        cv2.line(canvas, tuple(int(v) for v in p0), tuple(int(v) for v in p1), 1.0,
+                 thickness=max(1, int(round(width))), lineType=cv2.LINE_AA, shift=shift)
+        blurred = cv2.GaussianBlur(canvas, (0, 0), sigmaX=width / 2)
+        channels[c] = blurred * (weight / max(float(blurred.max()), 1e-6))
+    if body.person_mask is not None:
+        mask = cv2.resize(body.person_mask.astype(np.float32), (resolution, resolution), interpolation=cv2.INTER_AREA)
+        channels[-1] = mask
+    return channels
+
+
+def preview(channels: np.ndarray) -> np.ndarray:
+    """A BGR uint8 picture of an encoded input: limbs in distinct colours over the grey mask."""
+    resolution = channels.shape[-1]
+    image = np.repeat((channels[-1] * 90 + 20)[..., None], 3, axis=2)
+    hues = np.linspace(0, 170, len(LIMBS), endpoint=False).astype(np.uint8)
+    for c, hue in enumerate(hues):
+        color = cv2.cvtColor(np.array([[[hue, 255, 255]]], np.uint8), cv2.COLOR_HSV2BGR)[0, 0].astype(np.float32)
+        alpha = channels[c][..., None]
+        image = image * (1 - alpha) + color * alpha
+    return image.clip(0, 255).astype(np.uint8).reshape(resolution, resolution, 3)
