@@ -1,0 +1,43 @@
+"""Shared fixtures: the body model, a small garment cut from the body's tights, isolated user data."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from garmentkit.body.anny_model import _quads_to_triangles
+from garmentkit.body.model import PART_NAMES, BodyModel, load_body_model, part_of_bone
+from garmentkit.geometry import MeshQuery
+
+SHARED = Path(__file__).resolve().parents[2] / "shared"
+
+
+@pytest.fixture(scope="session")
+def body() -> BodyModel:
+    return load_body_model("anny")
+
+
+def tights_top(body: BodyModel) -> tuple[np.ndarray, np.ndarray]:
+    """A rough short-sleeved top cut from anny's helper tights (test data, not a shipped garment)."""
+    vertices, quads, weights = body.helper_mesh("helper-tights")
+    bone_part = np.array([PART_NAMES.index(part_of_bone(b)) for b in body.bone_labels])[weights.argmax(axis=1)]
+    upper = [PART_NAMES.index(p) for p in ("torso", "neck", "shoulder_l", "shoulder_r", "upperarm_l", "upperarm_r")]
+    keep = np.isin(bone_part, upper)
+    tris = _quads_to_triangles(quads)
+    tris = tris[keep[tris].all(axis=1)]
+    used, inverse = np.unique(tris, return_inverse=True)
+    verts = MeshQuery(body.rest_vertices, body.faces).push_outside(vertices[used], 0.006)
+    return verts, inverse.reshape(-1, 3)
+
+
+@pytest.fixture(scope="session")
+def tights_top_mesh(body) -> tuple[np.ndarray, np.ndarray]:
+    return tights_top(body)
+
+
+@pytest.fixture()
+def user_home(tmp_path, monkeypatch) -> Path:
+    """GARMENTKIT_HOME pointing at an empty temporary folder."""
+    home = tmp_path / "garmentkit-home"
+    monkeypatch.setenv("GARMENTKIT_HOME", str(home))
+    return home
