@@ -63,10 +63,15 @@ class AnnyBodyModel(BodyModel):
         full_weights = model.dense_vertex_bone_weights.detach().numpy().astype(np.float32)
         self._skinning = full_weights[:BODY_VERTEX_COUNT]
         self._full_skinning = full_weights
+        # anny's identity pose puts the root bone at the origin; that posed body is the canonical one,
+        # so bone transforms are reported relative to it (identity for canonical pose and shape).
+        self._canonical_inverse = torch.eye(4)
         with torch.no_grad():
-            rest = model(phenotype_kwargs=torch.from_numpy(self._canonical_shape)[None])
-        self._full_rest = rest["vertices"][0].numpy().astype(np.float32)
-        self._rest_joints = rest["rest_bone_heads"][0].numpy().astype(np.float32)
+            vertices, transforms = self._full_forward(None, None)
+        self._canonical_inverse = torch.linalg.inv(transforms[0])
+        self._full_rest = vertices[0].numpy().astype(np.float32)
+        heads = np.asarray(model.get_rest_model(model.get_phenotype_blendshape_coefficients(**CANONICAL_PHENOTYPE))["rest_bone_heads"][0])
+        self._rest_joints = (heads + transforms[0, :, :3, 3].numpy()).astype(np.float32)
         self._rest_keypoints = self._regressor @ self._full_rest[:BODY_VERTEX_COUNT]
 
     @property
@@ -98,13 +103,18 @@ class AnnyBodyModel(BodyModel):
         return self._canonical_shape
 
     def _full_forward(self, pose: torch.Tensor | None, shape: torch.Tensor | None) -> tuple[torch.Tensor, torch.Tensor]:
+        """anny's forward pass, keeping the rest-to-posed bone transforms it skins with."""
+        model = self._model
         if shape is None:
             shape = torch.from_numpy(self._canonical_shape)[None]
         if pose is None:
             pose = self.identity_pose(shape.shape[0])
-        out = self._model(pose_parameters=pose, phenotype_kwargs=shape)
-        transforms = out["bone_poses"] @ torch.linalg.inv(out["rest_bone_poses"])
-        return out["vertices"], transforms
+        pose, phenotype, local, facial = model.get_tensor_inputs(pose, shape, None, None)
+        coefficients = model._get_phenotype_blendshape_coefficients(phenotype, local, facial)
+        rest = model.get_rest_model(coefficients)
+        transforms, _ = model.get_bone_transforms(pose, rest["rest_bone_poses"])
+        rest_vertices = rest["rest_vertices"].expand(transforms.shape[0], -1, -1)
+        return model.get_skinned_vertices(rest_vertices, transforms), transforms @ self._canonical_inverse
 
     def forward(self, pose: torch.Tensor | None = None, shape: torch.Tensor | None = None) -> BodyState:
         vertices, transforms = self._full_forward(pose, shape)

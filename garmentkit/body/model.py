@@ -30,7 +30,8 @@ class BodyState:
     """A batch of posed and shaped bodies.
 
     vertices: (B, V, 3) body surface; keypoints: (B, K, 3) in ``keypoint_names`` order;
-    bone_transforms: (B, J, 4, 4) rest-to-posed transform of each bone (for skinning garments).
+    bone_transforms: (B, J, 4, 4) transform of each bone from the canonical body (canonical pose and
+    shape) to this one, for skinning garments; identity for the canonical body.
     """
 
     vertices: torch.Tensor
