@@ -1,0 +1,118 @@
+"""Garment bundles: derive, write, load, and clear failures on broken bundles."""
+
+import shutil
+
+import numpy as np
+import pytest
+import yaml
+
+from garmentkit.errors import BundleError, InputError
+from garmentkit.garment.bundle import GarmentSpec, load_bundle, write_bundle
+from garmentkit.garment.derive import anchor_weights, bind_garment
+
+
+@pytest.fixture(scope="module")
+def top_binding(body, tights_top_mesh):
+    vertices, _ = tights_top_mesh
+    return bind_garment(vertices, body, contact_threshold=0.012, skin_k=8)
+
+
+@pytest.fixture()
+def bundle_dir(tmp_path, tights_top_mesh, top_binding):
+    vertices, faces = tights_top_mesh
+    spec = GarmentSpec(name="testtop", kind="top", output_size=len(vertices), segmentation_classes=["upper_clothes"])
+    return write_bundle(tmp_path / "testtop", spec, vertices, faces, top_binding)
+
+
+def test_binding_contacts_touch_the_body_and_skinning_is_normalised(body, tights_top_mesh, top_binding):
+    vertices, _ = tights_top_mesh
+    binding = top_binding
+    assert (binding.body_distance[binding.contact_vertices] <= 0.012).all()
+    np.testing.assert_allclose(binding.skin_weights.sum(axis=1), 1.0, atol=1e-5)
+    assert {"torso", "upperarm_l", "upperarm_r"} <= set(binding.regions())
+    # skinning of a vertex on the left upper arm is dominated by left-arm bones
+    left_arm = np.flatnonzero(binding.vertex_parts == list(binding.part_names).index("upperarm_l"))[0]
+    top_bone = binding.bone_labels[binding.skin_bones[left_arm, 0]]
+    assert top_bone.endswith(".L")
+
+
+def test_region_anchor_reproduces_the_contact_centroid(body, top_binding):
+    """The affine keypoint weights give back each region's canonical body-contact centroid."""
+    binding = top_binding
+    faces = body.faces[binding.contact_body_faces]
+    points = np.einsum("cv,cvd->cd", binding.contact_body_barycentric, body.rest_vertices[faces])
+    for region, name in enumerate(binding.region_names):
+        centroid = points[binding.contact_region == region].mean(axis=0)
+        anchor = binding.region_keypoint_weights[region] @ body.rest_keypoints
+        assert np.linalg.norm(anchor - centroid) < 0.01, name
+        assert binding.region_keypoint_weights[region].sum() == pytest.approx(1.0, abs=1e-5)
+
+
+def test_anchor_weights_are_affine_and_exact_for_four_points():
+    rng = np.random.default_rng(1)
+    keypoints = rng.normal(size=(5, 3))
+    target = rng.normal(size=3)
+    w = anchor_weights(target, keypoints, ["a", "b", "c", "d", "e"], ["a", "b", "c", "d"])
+    assert w[4] == 0 and w.sum() == pytest.approx(1.0)
+    np.testing.assert_allclose(w @ keypoints, target, atol=1e-5)
+
+
+def test_garment_far_from_the_body_is_refused(body, tights_top_mesh):
+    vertices, _ = tights_top_mesh
+    with pytest.raises(InputError, match="not on the body"):
+        bind_garment(vertices + np.array([2.0, 0, 0], np.float32), body, 0.012, 8)
+
+
+def test_written_bundle_loads_back(bundle_dir, tights_top_mesh):
+    bundle = load_bundle(bundle_dir)
+    assert bundle.name == "testtop" and bundle.output_size == len(tights_top_mesh[0])
+    np.testing.assert_allclose(bundle.vertices, tights_top_mesh[0], atol=1e-6)
+    assert np.array_equal(bundle.faces, tights_top_mesh[1])
+
+
+def _edit_spec(bundle_dir, **changes):
+    spec_file = bundle_dir / "garment.yaml"
+    spec = yaml.safe_load(spec_file.read_text())
+    spec.update(changes)
+    spec_file.write_text(yaml.safe_dump(spec))
+
+
+@pytest.mark.parametrize(
+    ("damage", "message"),
+    [
+        (lambda d: (d / "template.obj").unlink(), "missing template mesh"),
+        (lambda d: (d / "derived.npz").unlink(), "missing derived data"),
+        (lambda d: (d / "garment.yaml").unlink(), "missing garment.yaml"),
+        (lambda d: (d / "garment.yaml").write_text("name: [unclosed"), "not readable YAML"),
+        (lambda d: (d / "derived.npz").write_bytes(b"garbage"), "derived data derived.npz is invalid"),
+        (lambda d: (d / "template.obj").write_text("v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), "NaN"),
+        (lambda d: _edit_spec(d, output_size=5), "output_size 5"),
+        (lambda d: _edit_spec(d, kind="hat"), "kind 'hat'"),
+        (lambda d: _edit_spec(d, template="../../etc/passwd"), "must be a path inside the bundle"),
+        (lambda d: _edit_spec(d, checkpoint="model.safetensors"), "missing checkpoint"),
+        (lambda d: _edit_spec(d, colour="red"), "unknown keys"),
+        (lambda d: _edit_spec(d, segmentation_classes=["hats"]), "segmentation_classes"),
+    ],
+)
+def test_broken_bundles_fail_in_one_line(bundle_dir, damage, message):
+    damage(bundle_dir)
+    with pytest.raises(BundleError) as info:
+        load_bundle(bundle_dir)
+    assert message in str(info.value)
+    assert "\n" not in str(info.value)
+
+
+def test_name_must_match_folder(bundle_dir, tmp_path):
+    moved = tmp_path / "renamed"
+    shutil.move(bundle_dir, moved)
+    with pytest.raises(BundleError, match="differs from the folder name"):
+        load_bundle(moved)
+
+
+def test_rewriting_a_bundle_replaces_it_whole(bundle_dir, tights_top_mesh, top_binding):
+    vertices, faces = tights_top_mesh
+    spec = GarmentSpec(name="testtop", kind="top", output_size=len(vertices), segmentation_classes=["upper_clothes"],
+                       description="second version")
+    write_bundle(bundle_dir, spec, vertices, faces, top_binding)
+    assert load_bundle(bundle_dir).spec.description == "second version"
+    assert sorted(p.name for p in bundle_dir.parent.iterdir()) == ["testtop"]  # no staging leftovers
