@@ -23,11 +23,13 @@ def _describe(exc: BaseException, override_keys: Sequence[str]) -> str:
         exc = exc.__cause__ or exc.__context__
     for item in chain:  # OmegaConf errors carry the full key of the offending value
         full_key = getattr(item, "full_key", None)
-        if full_key:
-            reason = str(item).split("\n")[0].strip()
-            if isinstance(item, ConfigAttributeError):
-                return f"unknown config key '{full_key}' (see conf/config.yaml for the keys)"
-            return f"bad value for config key '{full_key}': {reason}"
+        if not full_key:
+            continue
+        reason = str(item).split("\n")[0].strip()
+        if isinstance(item, ConfigAttributeError) or " not in '" in reason:
+            named = [k for k in override_keys if k == full_key or k.startswith(full_key + ".")]
+            return f"unknown config key '{named[0] if named else full_key}' (see conf/config.yaml for the keys)"
+        return f"bad value for config key '{full_key}': {reason}"
     first = str(chain[0]).split("\n")[0].strip() if chain else "invalid configuration"
     return f"bad config override ({', '.join(override_keys)}): {first}"
 
@@ -47,7 +49,7 @@ def load_config(overrides: Sequence[str] = ()) -> DictConfig:
     except ConfigError:
         raise
     except Exception as exc:  # Hydra and OmegaConf raise many types; all mean a bad override
-        raise ConfigError(_describe(exc, list(overrides))) from exc
+        raise ConfigError(_describe(exc, [o.split('=', 1)[0] for o in overrides])) from exc
     finally:
         GlobalHydra.instance().clear()
     return cfg
