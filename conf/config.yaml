@@ -24,3 +24,13 @@ add_garment:
   max_vertices: 8000           # output size limit of a garment (network output = vertex count)
   fit_iterations: 30
   max_fit_residual_m: 0.08     # refuse a garment whose fitted surface stays this far from the body
+
+detect:
+  detector: mediapipe          # registered detector plugin (2D keypoints + person mask)
+  clothing: skin               # registered clothing_segmenter plugin (detect --mask overrides it)
+  resolution: 256              # network input crop, pixels (the paper's 256)
+  work_resolution: 512         # crop size the detector and the segmenter run on
+  crop_padding: 1.15           # network crop side = person box's longer side x this
+  pass_padding: 1.4            # framing of the second detection pass (DESIGN.md section 3)
+  second_pass: true            # detect again on a padded crop around the person; keep the more confident
+  min_confidence: 0.5          # detector's minimum detection confidence

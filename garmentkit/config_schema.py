@@ -54,6 +54,27 @@ class AddGarmentConfig:
 
 
 @dataclass
+class DetectConfig:
+    """The image front end (``garmentkit detect``): detector and clothing plugins, crop framing."""
+
+    detector: str = "mediapipe"
+    clothing: str = "skin"
+    resolution: int = 256
+    work_resolution: int = 512
+    crop_padding: float = 1.15
+    pass_padding: float = 1.4
+    second_pass: bool = True
+    min_confidence: float = 0.5
+
+    def __post_init__(self) -> None:
+        require(32 <= self.resolution <= 2048, "detect.resolution", "must be in [32, 2048] pixels")
+        require(128 <= self.work_resolution <= 4096, "detect.work_resolution", "must be in [128, 4096] pixels")
+        require(1.0 <= self.crop_padding <= 3.0, "detect.crop_padding", "must be in [1, 3]")
+        require(1.0 <= self.pass_padding <= 3.0, "detect.pass_padding", "must be in [1, 3]")
+        require(0.0 < self.min_confidence < 1.0, "detect.min_confidence", "must be in (0, 1)")
+
+
+@dataclass
 class GarmentkitConfig:
     """The whole composed config."""
 
@@ -63,3 +84,4 @@ class GarmentkitConfig:
     body: BodyConfig = field(default_factory=BodyConfig)
     garment_build: GarmentBuildConfig = field(default_factory=GarmentBuildConfig)
     add_garment: AddGarmentConfig = field(default_factory=AddGarmentConfig)
+    detect: DetectConfig = field(default_factory=DetectConfig)
