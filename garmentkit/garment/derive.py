@@ -28,6 +28,8 @@ _ANCHOR_KEYPOINTS: dict[str, list[str]] = {
     "foot_r": ["right_ankle", "right_heel", "right_big_toe", "right_small_toe"],
 }
 MIN_REGION_CONTACTS = 3
+#: Share of a garment's vertices that must lie over a body region for it to count as covered.
+MIN_COVER_SHARE = 0.05
 
 
 def anchor_weights(target: np.ndarray, keypoints: np.ndarray, names: list[str], allowed: list[str]) -> np.ndarray:
@@ -103,18 +105,22 @@ def bind_garment(vertices: np.ndarray, body: BodyModel, contact_threshold: float
 def infer_kind(vertices: np.ndarray, binding: GarmentBinding, body: BodyModel) -> tuple[str, list[str]]:
     """Garment kind and segmentation classes from the body parts it covers.
 
-    A garment over the thighs is a skirt/dress when it spans the gap between the legs in front at
-    mid-thigh height (one tube), and trousers when each leg has its own tube.
+    It covers the upper body when at least ``MIN_COVER_SHARE`` of its vertices lie above the
+    midpoint of hips and shoulders (a waistband over the lower spine does not count), and the legs
+    when that share of its vertices lies over each thigh. A garment over the thighs is a
+    skirt/dress when it spans the gap between the legs in front at mid-thigh height (one tube),
+    and trousers when each leg has its own tube.
     """
     names = [str(n) for n in binding.part_names]
-    covered = {names[i] for i in np.unique(binding.vertex_parts)}
-    upper = bool(covered & {"torso", "shoulder_l", "shoulder_r", "upperarm_l", "upperarm_r"})
-    legs = {"thigh_l", "thigh_r"} <= covered
-    if not legs:
-        return ("top" if upper else "other"), ["upper_clothes"]
+    share = np.bincount(binding.vertex_parts, minlength=len(names)) / len(binding.vertex_parts)
     keypoints = dict(zip(body.keypoint_names, body.rest_keypoints))
     hip_z = (keypoints["left_hip"][2] + keypoints["right_hip"][2]) / 2
     knee_z = (keypoints["left_knee"][2] + keypoints["right_knee"][2]) / 2
+    chest_z = (hip_z + (keypoints["left_shoulder"][2] + keypoints["right_shoulder"][2]) / 2) / 2
+    upper = bool((vertices[:, 2] > chest_z).mean() >= MIN_COVER_SHARE)
+    legs = all(share[names.index(p)] >= MIN_COVER_SHARE for p in ("thigh_l", "thigh_r"))
+    if not legs:
+        return ("top" if upper else "other"), ["upper_clothes"]
     mid_thigh = hip_z + 0.6 * (knee_z - hip_z)
     band = (np.abs(vertices[:, 2] - mid_thigh) < 0.04) & (np.abs(vertices[:, 0]) < 0.025)
     tube = bool(band.any())

@@ -1,0 +1,155 @@
+"""Put a garment mesh from any modelling tool onto the canonical body by geometry alone.
+
+1. **Frame**: each plausible (up axis, unit) reading of the file — Y-up files (MakeHuman, glTF,
+   Maya, Marvelous Designer) are turned to garmentkit's Z-up frame, Z-up files (Blender) kept —
+   is tried with the file's origin at the pelvis and at the floor.
+2. **Similarity fit**: a trimmed ICP (rotation, uniform scale, translation; the scale kept within
+   ``SCALE_SLACK`` of the unit's) pulls the garment's closest points onto the body surface offset
+   by the ease. The reading that ends nearest the body, relative to its size, wins.
+3. **Smooth fit**: where the garment is inside the body or closer than the ease, it is moved out
+   with a smooth (membrane-regularised) displacement field, so it follows the body without kinks;
+   a last per-vertex push guarantees the ease.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import spsolve
+
+from garmentkit.body.model import BodyModel
+from garmentkit.geometry import MeshQuery
+
+#: File axes -> canonical axes (Z up, facing -Y): Y-up files face +Z.
+UP_AXES = {
+    "z": np.eye(3),
+    "y": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]),
+}
+UNITS = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001}
+#: Extent (largest bounding-box side, metres) a garment may have under a unit reading.
+GARMENT_EXTENT_M = (0.1, 2.5)
+#: The similarity fit may scale by this factor either way from the unit: the file's body may be
+#: smaller or larger than the canonical one.
+SCALE_SLACK = 1.35
+#: Fraction of the garment (nearest to the body) that drives the similarity fit: tight parts
+#: (collar, shoulders, waistband) touch the body, loose parts (hems, skirts) do not.
+TRIM = 0.6
+MAX_FIT_POINTS = 3000
+#: Smooth fit: aim a little beyond the ease (the smoothing pulls targets back), and how strongly
+#: vertices already clear of the body keep their place.
+OVERSHOOT = 1.2
+KEEP_WEIGHT = 0.25
+
+
+@dataclass
+class Similarity:
+    """x_canonical = scale * rotation @ x_file + translation."""
+
+    rotation: np.ndarray
+    scale: float
+    translation: np.ndarray
+
+    def apply(self, points: np.ndarray) -> np.ndarray:
+        return self.scale * points @ self.rotation.T + self.translation
+
+
+@dataclass
+class Placement:
+    """How a file's mesh was put on the body, and how well it fits (median distance, metres)."""
+
+    units: str
+    up_axis: str
+    transform: Similarity
+    residual_m: float
+
+
+def _umeyama(source: np.ndarray, target: np.ndarray, scale_range: tuple[float, float]) -> Similarity:
+    """Least-squares similarity taking ``source`` to ``target``, scale clamped to ``scale_range``."""
+    mu_s, mu_t = source.mean(axis=0), target.mean(axis=0)
+    x, y = source - mu_s, target - mu_t
+    u, sigma, vt = np.linalg.svd(y.T @ x / len(x))
+    d = np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))])
+    rotation = u @ d @ vt
+    scale = float(np.trace(np.diag(sigma) @ d) / (x ** 2).sum(axis=1).mean())
+    scale = float(np.clip(scale, *scale_range))
+    return Similarity(rotation, scale, mu_t - scale * rotation @ mu_s)
+
+
+def fit_similarity(points: np.ndarray, query: MeshQuery, start: Similarity, scale_range: tuple[float, float],
+                   gap: float, iterations: int) -> Similarity:
+    """Trimmed ICP of ``points`` (file frame) onto the body surface offset outward by ``gap``."""
+    transform = start
+    keep = max(3, int(TRIM * len(points)))
+    for _ in range(iterations):
+        near = query.closest(transform.apply(points).astype(np.float32))
+        nearest = np.argsort(near.distance)[:keep]
+        target = near.points[nearest] + gap * near.normals[nearest]
+        transform = _umeyama(points[nearest], target.astype(np.float64), scale_range)
+    return transform
+
+
+def median_distance(points: np.ndarray, query: MeshQuery) -> float:
+    """Median distance of ``points`` (canonical frame) to the body surface."""
+    return float(np.median(query.closest(points.astype(np.float32)).distance))
+
+
+def _subsample(points: np.ndarray, count: int) -> np.ndarray:
+    if len(points) <= count:
+        return points
+    return points[np.random.default_rng(0).choice(len(points), count, replace=False)]
+
+
+def _readings(points: np.ndarray, units: str | None) -> list[tuple[str, str]]:
+    """(unit, up axis) pairs under which the mesh has a garment's size."""
+    extent = float(np.ptp(points, axis=0).max())
+    chosen = [units] if units else [u for u, f in UNITS.items() if GARMENT_EXTENT_M[0] <= extent * f <= GARMENT_EXTENT_M[1]]
+    return [(unit, up) for unit in chosen for up in UP_AXES]
+
+
+def place(points: np.ndarray, body: BodyModel, query: MeshQuery, units: str | None, gap: float,
+          iterations: int) -> Placement | None:
+    """Best placement of ``points`` (file frame) on ``body`` over unit/up-axis/origin readings, or
+    None when no unit makes it garment-sized. ``units`` forces one unit."""
+    sample = _subsample(points, MAX_FIT_POINTS)
+    extent = float(np.ptp(points, axis=0).max())
+    floor = float(body.rest_vertices[:, 2].min())
+    best, best_score = None, np.inf
+    for unit, up in _readings(points, units):
+        factor = UNITS[unit]
+        for origin_z in (0.0, floor):  # the file's origin at the pelvis, or at the floor
+            start = Similarity(UP_AXES[up], factor, np.array([0.0, 0.0, origin_z]))
+            scale_range = (factor / SCALE_SLACK, factor * SCALE_SLACK)
+            transform = fit_similarity(sample, query, start, scale_range, gap, iterations)
+            residual = median_distance(transform.apply(sample), query)
+            score = residual / (extent * transform.scale)
+            if score < best_score:
+                best, best_score = Placement(unit, up, transform, residual), score
+    return best
+
+
+def _edge_laplacian(faces: np.ndarray, count: int) -> sp.csr_matrix:
+    """Graph Laplacian (degree - adjacency) of the mesh edges."""
+    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    edges = np.unique(np.sort(edges, axis=1), axis=0)
+    adjacency = sp.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(count, count))
+    adjacency = (adjacency + adjacency.T).tocsr()
+    return sp.diags(np.asarray(adjacency.sum(axis=1)).ravel()) - adjacency
+
+
+def fit_to_body(vertices: np.ndarray, faces: np.ndarray, query: MeshQuery, ease: float, iterations: int,
+                smoothness: float = 4.0) -> np.ndarray:
+    """Move the garment out of the body to at least ``ease`` with a smooth displacement field:
+    each round solves (W + smoothness * L) D = W D_wanted, where D_wanted moves vertices closer
+    than the ease out along the body normal and keeps the others (with a lower weight) in place."""
+    current = np.asarray(vertices, dtype=np.float64)
+    laplacian = smoothness * _edge_laplacian(faces, len(current))
+    for _ in range(iterations):
+        inside = query.signed_distance(current.astype(np.float32)) < ease
+        if not inside.any():
+            break
+        near = query.closest(current[inside].astype(np.float32))
+        wanted = np.zeros_like(current)
+        wanted[inside] = near.points + OVERSHOOT * ease * near.normals - current[inside]
+        weights = sp.diags(np.where(inside, 1.0, KEEP_WEIGHT))
+        current = current + spsolve((weights + laplacian).tocsc(), weights @ wanted)
+    return query.push_outside(current, ease).astype(np.float64)

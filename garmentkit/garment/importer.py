@@ -1,0 +1,235 @@
+"""``add-garment``: turn a user's OBJ into a garment bundle on the canonical body.
+
+Steps: read and clean the OBJ (``obj_input``), split it into parts (connected components), find
+its units and up axis and put it on the body (``align``), pick one part, decimate it if large,
+refine the fit, derive its binding and classes (``derive``), write the bundle with a preview.
+"""
+
+import hashlib
+import re
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from omegaconf import DictConfig
+from scipy.spatial import cKDTree
+
+from garmentkit.body.model import PART_NAMES, BodyModel
+from garmentkit.errors import InputError
+from garmentkit.garment.align import SCALE_SLACK, UNITS, Placement, fit_similarity, fit_to_body, median_distance, place
+from garmentkit.garment.bundle import KINDS, PREVIEW_FILE, GarmentBundle, GarmentSpec, load_bundle, write_bundle
+from garmentkit.garment.derive import bind_garment, infer_kind
+from garmentkit.garment.obj_input import ObjMesh, compact, components, decimate, read_obj
+from garmentkit.garment.preview import preview_image, write_preview
+from garmentkit.geometry import MeshQuery
+from garmentkit.paths import user_garments_dir
+from garmentkit.plugins.registry import garment_entries
+
+#: A component with at least this share of the vertices is a garment of its own (a part); smaller
+#: ones (pockets, collars) join the nearest part, and those under ``DROP_SHARE`` (buttons) are dropped.
+PART_SHARE = 0.10
+DROP_SHARE = 0.01
+#: Segmentation classes of each kind the user may name with ``--kind`` ("other": inferred).
+KIND_CLASSES = {"top": ["upper_clothes"], "dress": ["upper_clothes", "dress"], "skirt": ["skirt"], "pants": ["pants"]}
+#: How parts are described: body region of each body part.
+_REGIONS = {"head": "head", "neck": "upper body", "torso": "upper body", "pelvis": "hips"}
+_REGION_ORDER = ("head", "upper body", "hips", "legs", "hands", "feet")
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+
+
+@dataclass
+class ImportOptions:
+    """What the user asked for on the command line."""
+
+    name: str | None = None
+    kind: str | None = None
+    units: str = "auto"
+    part: str | None = None
+    force: bool = False
+
+
+@dataclass
+class Part:
+    """One garment in the OBJ: its vertex ids (file order) and the body region it covers."""
+
+    vertices: np.ndarray
+    region: str
+    height: float
+
+
+@dataclass
+class ImportResult:
+    """The written bundle, its preview and what the user should be told."""
+
+    bundle: GarmentBundle
+    preview: Path
+    notes: list[str] = field(default_factory=list)
+
+
+def _region_of(part: str) -> str:
+    base = part.rsplit("_", 1)[0] if part.endswith(("_l", "_r")) else part
+    return _REGIONS.get(base, {"shoulder": "upper body", "upperarm": "upper body", "forearm": "upper body",
+                               "hand": "hands", "thigh": "legs", "calf": "legs", "foot": "feet"}.get(base, base))
+
+
+def describe_region(points: np.ndarray, body: BodyModel, query: MeshQuery) -> str:
+    """Body regions (e.g. "upper body", "hips and legs") covered by canonical-frame ``points``;
+    the torso below the midpoint of hips and shoulders counts as hips."""
+    near = query.closest(points.astype(np.float32))
+    corner = body.faces[near.faces, near.barycentric.argmax(axis=1)]
+    keypoints = dict(zip(body.keypoint_names, body.rest_keypoints))
+    waist_z = (keypoints["left_hip"][2] + keypoints["left_shoulder"][2]) / 2
+    regions = ["hips" if PART_NAMES[p] == "torso" and z < waist_z else _region_of(PART_NAMES[p])
+               for p, z in zip(body.vertex_parts[corner], points[:, 2])]
+    share = {r: regions.count(r) / len(regions) for r in set(regions)}
+    main = [r for r in _REGION_ORDER if share.get(r, 0.0) >= 0.2] or [max(share, key=share.get)]
+    return " and ".join(main)
+
+
+def validate_name(name: str) -> Path:
+    """The bundle folder for ``name`` inside the user's garments folder; refuse escaping names."""
+    root = user_garments_dir().resolve()
+    target = (root / name).resolve()
+    if not _NAME.match(name) or target.parent != root:
+        raise InputError(f"garment name '{name}' is not allowed: use letters, digits, '_', '-' or '.' "
+                         f"(it names a folder in {root})")
+    return root / name
+
+
+def check_free(name: str, target: Path, force: bool) -> None:
+    """Refuse a name a built-in or plugin garment has, or an existing one without ``force``."""
+    entry = garment_entries().get(name)
+    if entry is not None and entry.path.resolve().parent != target.parent.resolve():
+        raise InputError(f"garment name '{name}' is taken by the {entry.plugin} garment at {entry.path}; choose another --name")
+    if target.exists() and not force:
+        raise InputError(f"garment '{name}' already exists in {target.parent}; pass --force to replace it or choose another --name")
+
+
+def default_name(path: Path, part: int | None) -> str:
+    """File stem made safe as a folder name (plus ``_partK`` for one part of an outfit)."""
+    stem = re.sub(r"[^A-Za-z0-9_-]+", "_", path.stem).strip("_-").lower() or "garment"
+    return f"{stem}_part{part}" if part is not None else stem
+
+
+def split_parts(mesh: ObjMesh, placed: np.ndarray, body: BodyModel, query: MeshQuery, notes: list[str]) -> list[Part]:
+    """Garment-sized components as parts; mid-sized ones joined to the nearest part, tiny ones dropped."""
+    pieces = components(mesh)
+    sizes = np.array([len(p) for p in pieces])
+    is_part = sizes >= PART_SHARE * len(mesh.vertices)
+    is_part[np.argmax(sizes)] = True
+    tiny = ~is_part & (sizes < DROP_SHARE * len(mesh.vertices))
+    if tiny.any():
+        notes.append(f"dropped {tiny.sum()} tiny piece(s) ({sizes[tiny].sum()} vertices, each under {DROP_SHARE:.0%} of the mesh)")
+    groups = [[p] for p, big in zip(pieces, is_part) if big]
+    trees = [cKDTree(placed[g[0]]) for g in groups]
+    small = [p for p, big, drop in zip(pieces, is_part, tiny) if not big and not drop]
+    for piece in small:
+        nearest = int(np.argmin([tree.query(placed[piece])[0].min() for tree in trees]))
+        groups[nearest].append(piece)
+    if small:
+        notes.append(f"joined {len(small)} small piece(s) to the nearest garment part")
+    parts = []
+    for group in groups:
+        ids = np.sort(np.concatenate(group))
+        parts.append(Part(ids, describe_region(placed[ids], body, query), float(placed[ids, 2].mean())))
+    return parts
+
+
+def _parts_list(parts: list[Part]) -> str:
+    return "; ".join(f"{i}: {len(p.vertices)} vertices, {p.region}" for i, p in enumerate(parts))
+
+
+def choose_part(parts: list[Part], part: str | None, path: Path) -> int | None:
+    """Index of the part to import: ``part`` is an index, "top" or "bottom"; None for a one-part OBJ."""
+    if part is None:
+        if len(parts) == 1:
+            return None
+        raise InputError(f"{path} holds {len(parts)} garments ({_parts_list(parts)}); pass --part K to pick one")
+    heights = [p.height for p in parts]
+    named = {"top": int(np.argmax(heights)), "bottom": int(np.argmin(heights))}
+    if part in named and len(parts) > 1:
+        return named[part]
+    if part.isdigit() and int(part) < len(parts):
+        return int(part)
+    raise InputError(f"--part '{part}' does not name a part of {path} ({_parts_list(parts)}); "
+                     "use an index, 'top' or 'bottom'")
+
+
+def _check_options(options: ImportOptions) -> None:
+    if options.kind is not None and options.kind not in KINDS:
+        raise InputError(f"--kind '{options.kind}' is not one of {', '.join(KINDS)}")
+    if options.units != "auto" and options.units not in UNITS:
+        raise InputError(f"--units '{options.units}' is not one of auto, {', '.join(UNITS)}")
+    if options.name is not None:
+        validate_name(options.name)
+
+
+def _placement(mesh: ObjMesh, body: BodyModel, query: MeshQuery, options: ImportOptions, cfg: DictConfig) -> Placement:
+    units = None if options.units == "auto" else options.units
+    placement = place(mesh.vertices, body, query, units, cfg.garment_build.ease_m, cfg.add_garment.fit_iterations)
+    if placement is None:
+        extent = float(np.ptp(mesh.vertices, axis=0).max())
+        raise InputError(f"the mesh is {extent:g} units across: no unit ({', '.join(UNITS)}) makes it "
+                         "garment-sized; pass --units")
+    _check_residual(placement.residual_m, cfg)
+    return placement
+
+
+def _check_residual(residual: float, cfg: DictConfig) -> None:
+    limit = cfg.add_garment.max_fit_residual_m
+    if residual > limit:
+        raise InputError(f"the garment is not on the body: aligned, it stays a median {residual:.3f} m from the "
+                         f"body surface (add_garment.max_fit_residual_m={limit}); model it on a body standing "
+                         "at the origin in the A-pose")
+
+
+def import_garment(path: Path, options: ImportOptions, cfg: DictConfig, body: BodyModel) -> ImportResult:
+    """Read, place, fit, bind and write the garment in ``path``; any problem is an ``InputError``."""
+    path = Path(path)
+    _check_options(options)
+    limits, notes = cfg.add_garment, []
+    mesh = read_obj(path, limits.max_faces)
+    query = MeshQuery(body.rest_vertices, body.faces)
+    placement = _placement(mesh, body, query, options, cfg)
+    notes.append(f"read {path.name}: {len(mesh.vertices)} vertices, {len(mesh.faces)} triangles; "
+                 f"units {placement.units}, {placement.up_axis.upper()} up")
+    parts = split_parts(mesh, placement.transform.apply(mesh.vertices), body, query, notes)
+    index = choose_part(parts, options.part, path)
+    name = options.name or default_name(path, index)
+    target = validate_name(name)
+    check_free(name, target, options.force)
+
+    chosen = parts[index or 0].vertices
+    keep = np.isin(mesh.faces, chosen).all(axis=1)
+    garment = compact(mesh.vertices, mesh.faces[keep])
+    if len(garment.faces) > limits.target_faces:
+        notes.append(f"decimated {len(garment.faces)} triangles to about {limits.target_faces} (add_garment.target_faces)")
+        garment = decimate(garment, limits.target_faces)
+    if len(garment.vertices) > limits.max_vertices:
+        raise InputError(f"the garment has {len(garment.vertices)} vertices after decimation, more than "
+                         f"add_garment.max_vertices={limits.max_vertices}")
+
+    factor = UNITS[placement.units]
+    transform = fit_similarity(garment.vertices, query, placement.transform, (factor / SCALE_SLACK, factor * SCALE_SLACK),
+                               cfg.garment_build.ease_m, limits.fit_iterations)
+    aligned = transform.apply(garment.vertices)
+    residual = median_distance(aligned, query)
+    _check_residual(residual, cfg)
+    vertices = fit_to_body(aligned, garment.faces, query, cfg.garment_build.ease_m, iterations=5).astype(np.float32)
+    binding = bind_garment(vertices, body, cfg.garment_build.contact_threshold_m, cfg.garment_build.skin_weights_per_vertex)
+    kind, classes = infer_kind(vertices, binding, body)
+    if options.kind is not None and options.kind != kind:
+        notes.append(f"kind {options.kind} (given) instead of {kind} (inferred)")
+        kind, classes = options.kind, KIND_CLASSES.get(options.kind, classes)
+
+    source = {"obj": str(path.resolve()), "sha256": hashlib.sha256(path.read_bytes()).hexdigest(),
+              "units": placement.units, "up_axis": placement.up_axis, "part": index,
+              "scale": round(transform.scale, 6), "fit_residual_m": round(residual, 5)}
+    spec = GarmentSpec(name=name, kind=kind, output_size=len(vertices), segmentation_classes=classes,
+                       description=f"imported from {path.name}" + (f" (part {index})" if index is not None else ""),
+                       source=source)
+    with tempfile.TemporaryDirectory() as tmp:
+        preview = write_preview(Path(tmp) / PREVIEW_FILE, preview_image(vertices, garment.faces, binding, body, title=name))
+        write_bundle(target, spec, vertices, garment.faces, binding, extra_files={PREVIEW_FILE: preview})
+    return ImportResult(load_bundle(target), target / PREVIEW_FILE, notes)
