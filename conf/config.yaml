@@ -2,6 +2,7 @@
 # The typed schema (types, ranges, docs) is garmentkit/config_schema.py.
 defaults:
   - garmentkit_schema
+  - synth: default   # conf/synth/default.yaml (CPU-sized); synth=paper for the paper's scale
   - _self_
 
 # Which garment bundle the stages run on (see `garmentkit list-garments`). A plain name rather than
@@ -33,4 +34,3 @@ detect:
   crop_padding: 1.15           # network crop side = person box's longer side x this
   pass_padding: 1.4            # framing of the second detection pass (DESIGN.md section 3)
   second_pass: true            # detect again on a padded crop around the person; keep the more confident
-  min_confidence: 0.5          # detector's minimum detection confidence

@@ -14,6 +14,18 @@ def _anny_body_model() -> Any:
     return AnnyBodyModel()
 
 
+def _mediapipe_detector() -> Any:
+    from garmentkit.frontend.detector import MediaPipeDetector
+
+    return MediaPipeDetector()
+
+
+def _skin_clothing_segmenter() -> Any:
+    from garmentkit.frontend.clothing import SkinClothingSegmenter
+
+    return SkinClothingSegmenter()
+
+
 @hookimpl
 def register_garments(register: Callable[[Path], None]) -> None:
     register(BUILTIN_GARMENTS_DIR)
@@ -23,3 +35,5 @@ def register_garments(register: Callable[[Path], None]) -> None:
 @hookimpl
 def register_components(register: Callable[[str, str, Callable[..., Any]], None]) -> None:
     register("body_model", "anny", _anny_body_model)
+    register("detector", "mediapipe", _mediapipe_detector)
+    register("clothing_segmenter", "skin", _skin_clothing_segmenter)

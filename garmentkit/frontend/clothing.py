@@ -1,0 +1,177 @@
+"""The clothing-silhouette plugin interface, the built-in skin-colour segmenter, boundary points.
+
+A segmenter returns the pixels of the garment's segmentation classes (``upper_clothes``,
+``dress``, ``skirt``, ``pants``; see ``garment.bundle.SEGMENTATION_CLASSES``). Register another
+one (a human parser) as ``register("clothing_segmenter", NAME, factory)`` and select it with
+``detect.clothing=NAME``; a user's mask file (``detect --mask``) bypasses the segmenter.
+"""
+
+from collections.abc import Sequence
+from typing import Protocol
+
+import cv2
+import numpy as np
+
+from garmentkit.frontend import colour, skin
+from garmentkit.frontend.parts import LOWER_PARTS, PARTS, UPPER_PARTS, head_centre, head_radius, part_map, point, torso_axis
+
+#: Classes drawn from the upper body (above the hip line, with the arms) and from the lower body.
+UPPER_CLASSES = ("upper_clothes",)
+LOWER_CLASSES = ("dress", "skirt", "pants")
+#: Squared colour distance (Lab) under which a pixel may be skin (chi-square, 3 dof, 99.9 %).
+SKIN_THRESHOLD = 16.3
+#: The top/bottom boundary is searched by colour in this band of the torso axis (0 = shoulders, 1 = hips).
+WAIST_BAND = (0.75, 1.45)
+#: A torso or thigh colour this close in chroma (squared distance) to the skin model is bare skin
+#: in other light, not a garment.
+BARE = 6.0
+#: Hair is looked for within this many head radii of the head centre.
+HAIR_REACH = 3.5
+#: Top and bottom colours closer than this (squared distance) count as one garment colour.
+SAME_COLOUR = 9.0
+
+
+class ClothingSegmenter(Protocol):
+    """What the front end needs from a clothing segmenter (all arrays in one square crop)."""
+
+    def segment(self, rgb: np.ndarray, keypoints: np.ndarray, visibility: np.ndarray,
+                person: np.ndarray, classes: Sequence[str]) -> np.ndarray:
+        """(S, S) bool garment pixels of ``classes`` in the (S, S, 3) uint8 RGB crop, given the
+        (K, 2) crop-pixel keypoints, their visibility and the (S, S) bool person mask."""
+
+
+def _axis_position(keypoints: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Position of pixel coordinates (..., 2) along the torso axis (0 at the shoulders, 1 at the hips)."""
+    shoulders, hips = torso_axis(keypoints)
+    axis = hips - shoulders
+    return ((xy - shoulders) @ axis / max(float(axis @ axis), 1.0)).astype(np.float32)
+
+
+def _groups(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(arms, legs, trunk) pixel masks of a part map."""
+    group = np.zeros(len(PARTS), np.uint8)  # 1 arms, 2 legs, 3 trunk, 0 head, hands and feet
+    group[[PARTS.index(p) for p in UPPER_PARTS if p != "torso"]] = 1
+    group[[PARTS.index(p) for p in LOWER_PARTS if p != "torso"]] = 2
+    group[PARTS.index("torso")] = 3
+    of = group[labels]
+    return of == 1, of == 2, of == 3
+
+
+def _same(a: colour.Gaussian, b: colour.Gaussian) -> bool:
+    return min(a.distance2(b.mean[None])[0], b.distance2(a.mean[None])[0]) < SAME_COLOUR
+
+
+def _best(pixels: np.ndarray, models: list[colour.Gaussian]) -> np.ndarray:
+    """Highest log-likelihood of (N, 3) pixels over ``models`` (-inf if there are none)."""
+    scores = [m.log_likelihood(pixels) for m in models]
+    return np.max(scores, axis=0) if scores else np.full(len(pixels), -np.inf, np.float32)
+
+
+def _bare_skin(lab: np.ndarray, body: np.ndarray, model: colour.Gaussian, garments: list[colour.Gaussian]) -> np.ndarray:
+    """Pixels of ``body`` near the skin colour and likelier skin than any garment colour."""
+    pixels = lab[body]
+    bare = np.zeros_like(body)
+    bare[body] = (model.distance2(pixels) < SKIN_THRESHOLD) & (model.log_likelihood(pixels) > _best(pixels, garments))
+    return bare
+
+
+def _hair(lab: np.ndarray, keypoints: np.ndarray, labels: np.ndarray, grid: np.ndarray, along: np.ndarray,
+          person: np.ndarray, model: colour.Gaussian, garments: list[colour.Gaussian]) -> np.ndarray:
+    """Hair falling on the shoulders: colours of the head above the eyes (not skin, not a garment
+    colour) found within reach of the head, above mid-chest."""
+    head = person & (labels == PARTS.index("head"))
+    eyes = (point(keypoints, "left_eye") + point(keypoints, "right_eye")) / 2
+    seeds = head & (along < _axis_position(keypoints, eyes))
+    seeds[seeds] = model.distance2(lab[seeds]) > SKIN_THRESHOLD
+    hair = [h for h in colour.clusters(lab[seeds], 2) if not any(_same(h, g) for g in garments)]
+    if not hair:
+        return np.zeros_like(person)
+    reach = np.linalg.norm(grid - head_centre(keypoints), axis=-1) < HAIR_REACH * head_radius(keypoints)
+    near = person & reach & (along < 0.5)
+    pixels = lab[near]
+    close = np.min([h.distance2(pixels) for h in hair], axis=0) < SKIN_THRESHOLD
+    found = np.zeros_like(person)
+    found[near] = close & (_best(pixels, hair) > _best(pixels, garments))
+    return found
+
+
+def _upper_lower(lab: np.ndarray, labels: np.ndarray, along: np.ndarray, cloth: np.ndarray,
+                 top: colour.Gaussian | None, bottom: colour.Gaussian | None) -> tuple[np.ndarray, np.ndarray]:
+    """Split clothing pixels into upper and lower body: at the hip line, moved by colour in the
+    waist band when the main ``top`` and ``bottom`` colours differ."""
+    arms, legs, trunk = _groups(labels)
+    upper = cloth & (arms | (trunk & (along < 1.0)))
+    lower = cloth & (legs | (trunk & (along >= 1.0)))
+    if top is None or bottom is None or _same(top, bottom):
+        return upper, lower
+    band = cloth & (along > WAIST_BAND[0]) & (along < WAIST_BAND[1])
+    pixels = lab[band]
+    like_top = np.zeros_like(band)
+    like_top[band] = top.log_likelihood(pixels) > bottom.log_likelihood(pixels)
+    upper = (upper & ~band) | like_top
+    lower = (lower & ~band) | (band & ~like_top)
+    return _keep_attached(upper, cloth & (along < WAIST_BAND[0])), _keep_attached(lower, cloth & (along > WAIST_BAND[1]))
+
+
+def _keep_attached(mask: np.ndarray, core: np.ndarray) -> np.ndarray:
+    """The parts of ``mask`` connected to ``core`` (all of it if ``core`` is empty)."""
+    count, labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
+    keep = np.unique(labels[core & mask])
+    keep = keep[keep > 0]
+    return np.isin(labels, keep) if len(keep) else mask
+
+
+def _clean(mask: np.ndarray, person: np.ndarray) -> np.ndarray:
+    """Open away speckle, drop small islands, fill small holes inside the person."""
+    size = mask.shape[0]
+    radius = max(1, size // 256)
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
+    mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, kernel)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    if count > 1:
+        big = stats[1:, cv2.CC_STAT_AREA].max()
+        mask = np.isin(labels, 1 + np.flatnonzero(stats[1:, cv2.CC_STAT_AREA] >= 0.02 * big)).astype(np.uint8)
+    holes = (1 - mask).astype(np.uint8)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(holes, connectivity=4)
+    small = 1 + np.flatnonzero(stats[1:, cv2.CC_STAT_AREA] < 0.01 * max(int(mask.sum()), 1))
+    fill = np.isin(labels, small) & person
+    return (mask > 0) | fill
+
+
+class SkinClothingSegmenter:
+    """Clothing = person minus bare skin, hair, head, hands and feet, split into upper and lower
+    body at the hip line (moved by colour at the waist). Skin is a colour model seeded from the
+    face and hands that must also beat the garment colours sampled on the torso and thighs."""
+
+    def segment(self, rgb: np.ndarray, keypoints: np.ndarray, visibility: np.ndarray,
+                person: np.ndarray, classes: Sequence[str]) -> np.ndarray:
+        size = person.shape[0]
+        lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB)
+        labels = part_map(keypoints, size)
+        grid = np.mgrid[0:size, 0:size][::-1].transpose(1, 2, 0).astype(np.float32) + 0.5
+        along = _axis_position(keypoints, grid)
+        arms, legs, trunk = _groups(labels)
+        body = person & (arms | legs | trunk)
+        model = skin.skin_model(lab, skin.seed_mask(keypoints, visibility, person))
+        cores = [body & trunk & (along > 0.2) & (along < 0.8), body & legs & (along > 1.3) & (along < 1.9)]
+        found = [[g for g in colour.clusters(lab[core], 3) if model.chroma_distance2(g.mean[None])[0] > BARE]
+                 for core in cores]
+        garments = found[0] + found[1]
+        cloth = body & ~_bare_skin(lab, body, model, garments)
+        cloth &= ~_hair(lab, keypoints, labels, grid, along, person, model, garments)
+        main = [max(g, key=lambda c: c.count) if g else None for g in found]
+        upper, lower = _upper_lower(lab, labels, along, cloth, main[0], main[1])
+        mask = np.zeros_like(person)
+        if any(c in UPPER_CLASSES for c in classes):
+            mask |= upper
+        if any(c in LOWER_CLASSES for c in classes):
+            mask |= lower
+        return _clean(mask, person) if mask.any() else mask
+
+
+def boundary_points(mask: np.ndarray) -> np.ndarray:
+    """(N, 2) float32 pixel-centre (x, y) of every outer and inner contour pixel of ``mask``."""
+    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE)
+    if not contours:
+        return np.zeros((0, 2), np.float32)
+    return np.concatenate([c.reshape(-1, 2) for c in contours]).astype(np.float32) + 0.5

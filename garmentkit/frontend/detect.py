@@ -1,0 +1,179 @@
+"""The front end in one call: photo -> people -> two-pass pose -> crop -> person and clothing masks.
+
+Framing (DESIGN.md section 3): the detector runs on the whole photo, then again on a square crop
+padded around the person (``detect.pass_padding``); the more confident result is kept. The network
+crop is the square around the person's box (seen keypoints and mask) times ``detect.crop_padding``.
+"""
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import cv2
+import numpy as np
+
+from garmentkit.body2d import KEYPOINT_NAMES, KP, Body2D
+from garmentkit.errors import InputError
+from garmentkit.frontend.clothing import ClothingSegmenter, boundary_points
+from garmentkit.frontend.crop import CropTransform, square_around, transfer
+from garmentkit.frontend.detector import Detector
+from garmentkit.frontend.passes import PosePass, run_pass
+from garmentkit.frontend.people import find_people
+
+_TORSO = [KP[n] for n in ("left_shoulder", "right_shoulder", "left_hip", "right_hip")]
+#: A second-pass result whose torso moved more than this fraction of the person's size is
+#: somebody else (group photos) and is ignored.
+MAX_TORSO_SHIFT = 0.25
+
+
+@dataclass
+class DetectionResult:
+    """Everything the front end found in one photo.
+
+    Original-pixel outputs: ``keypoints`` (K, 2), ``person_mask`` and ``clothing_mask`` (H, W)
+    bool. Network-crop outputs (``crop``: original -> crop pixels): ``body2d`` (keypoints in crop
+    pixels, visibility, person mask), ``clothing_crop`` (R, R) bool and ``boundary`` (N, 2), the
+    clothing contour points the silhouette loss L_d uses.
+    """
+
+    image_size: tuple[int, int]
+    crop: CropTransform
+    keypoints: np.ndarray
+    visibility: np.ndarray
+    body2d: Body2D
+    person_mask: np.ndarray
+    clothing_mask: np.ndarray
+    clothing_crop: np.ndarray
+    boundary: np.ndarray
+    people: list[tuple[float, float, float, float]]
+    person_index: int | None
+    detection_pass: str
+    scores: dict[str, float]
+    clothing_source: str
+    classes: list[str]
+    timings_ms: dict[str, float] = field(default_factory=dict)
+
+    def summary(self) -> dict[str, Any]:
+        """A JSON-ready description (no masks)."""
+        crop_xy = self.body2d.keypoints
+        person_px, cloth_px = int(self.person_mask.sum()), int(self.clothing_mask.sum())
+        return {
+            "image_size": {"width": self.image_size[0], "height": self.image_size[1]},
+            "people_count": len(self.people),
+            "people_boxes": [[round(v, 1) for v in box] for box in self.people],
+            "person_index": self.person_index,
+            "crop": {"box": list(self.crop.box), "size": self.crop.size, "scale": self.crop.scale},
+            "keypoints": {
+                name: {"x": float(self.keypoints[i, 0]), "y": float(self.keypoints[i, 1]),
+                       "crop_x": float(crop_xy[i, 0]), "crop_y": float(crop_xy[i, 1]),
+                       "visibility": float(self.visibility[i])}
+                for i, name in enumerate(KEYPOINT_NAMES)
+            },
+            "detection_pass": self.detection_pass,
+            "scores": self.scores,
+            "clothing": {"source": self.clothing_source, "classes": self.classes},
+            "mask_areas": {
+                "person_px": person_px, "clothing_px": cloth_px,
+                "clothing_inside_person": float((self.clothing_mask & self.person_mask).sum() / max(cloth_px, 1)),
+                "crop_person_px": int(self.body2d.person_mask.sum()), "crop_clothing_px": int(self.clothing_crop.sum()),
+            },
+            "boundary_points": len(self.boundary),
+            "timings_ms": {k: round(v, 1) for k, v in self.timings_ms.items()},
+        }
+
+
+def _torso_agrees(a: PosePass, b: PosePass) -> bool:
+    x0, y0, x1, y1 = a.extent()
+    size = max(x1 - x0, y1 - y0, 1.0)
+    shift = np.linalg.norm(a.keypoints[_TORSO] - b.keypoints[_TORSO], axis=1).mean()
+    return bool(shift < MAX_TORSO_SHIFT * size)
+
+
+def _shrink(values: np.ndarray, size: int) -> np.ndarray:
+    return cv2.resize(values.astype(np.float32), (size, size), interpolation=cv2.INTER_AREA) > 0.5
+
+
+@dataclass
+class Frontend:
+    """The configured detector and clothing segmenter plus the ``detect`` config section."""
+
+    detector: Detector
+    segmenter: ClothingSegmenter
+    settings: Any  # the ``detect`` config section (garmentkit.config_schema.DetectConfig)
+    clothing_name: str = "skin"
+
+    @classmethod
+    def from_config(cls, cfg: Any) -> "Frontend":
+        """Build the plugins ``cfg.detect.detector`` and ``cfg.detect.clothing`` name."""
+        from garmentkit.plugins.registry import component
+
+        detector = component("detector", cfg.detect.detector)()
+        segmenter = component("clothing_segmenter", cfg.detect.clothing)()
+        return cls(detector, segmenter, cfg.detect, cfg.detect.clothing)
+
+    def _choose(self, image: np.ndarray, person: int | None, box: Sequence[float] | None) -> tuple[PosePass, list, int | None]:
+        work, padding = self.settings.work_resolution, self.settings.pass_padding
+        people = find_people(self.detector, image, work, padding)
+        if box is not None:
+            found = run_pass(self.detector, image, square_around(tuple(box), padding, work))
+            if found is None:
+                raise InputError(f"no person found inside --box {','.join(f'{v:g}' for v in box)}")
+            return found, people, None
+        if not people:
+            raise InputError("no person found in the image")
+        index = 0 if person is None else person
+        if not 0 <= index < len(people):
+            raise InputError(f"--person {index}: {len(people)} people seen (indices 0..{len(people) - 1}, largest first)")
+        chosen = people[index]
+        found = chosen.found or run_pass(self.detector, image, square_around(chosen.box, padding, work))
+        if found is None:
+            raise InputError(f"person {index} was seen but their body could not be found; try --box")
+        return found, people, index
+
+    def run(self, image: np.ndarray, classes: Sequence[str], mask: np.ndarray | None = None,
+            person: int | None = None, box: Sequence[float] | None = None) -> DetectionResult:
+        """Detect on an (H, W, 3) uint8 RGB ``image``; ``mask`` is a user's (H, W) bool clothing mask."""
+        timings: dict[str, float] = {}
+        start = time.perf_counter()
+        first, people, index = self._choose(image, person, box)
+        timings["people_and_first_pass"] = (time.perf_counter() - start) * 1000
+        tick = time.perf_counter()
+        final, which, scores = first, "first", {"first": first.score}
+        if self.settings.second_pass:
+            second = run_pass(self.detector, image, square_around(first.extent(), self.settings.pass_padding, self.settings.work_resolution))
+            if second is not None and _torso_agrees(first, second):
+                scores["second"] = second.score
+                if second.score > first.score:
+                    final, which = second, "second"
+        timings["second_pass"] = (time.perf_counter() - tick) * 1000
+
+        tick = time.perf_counter()
+        resolution = self.settings.resolution
+        crop = square_around(final.extent(), self.settings.crop_padding, resolution)
+        work = crop.resized(self.settings.work_resolution)
+        person_work = transfer(final.person_component(), final.crop, work) > 0.5
+        if mask is not None:
+            cloth_work = work.extract(mask)
+            source = "mask file"
+        else:
+            cloth_work = self.segmenter.segment(work.extract(image), work.to_crop(final.keypoints), final.visibility,
+                                                person_work, list(classes))
+            source = self.clothing_name
+        timings["clothing"] = (time.perf_counter() - tick) * 1000
+
+        cloth_crop = _shrink(cloth_work, resolution)
+        shape = image.shape[:2]
+        result = DetectionResult(
+            image_size=(image.shape[1], image.shape[0]), crop=crop,
+            keypoints=final.keypoints, visibility=final.visibility,
+            body2d=Body2D(crop.to_crop(final.keypoints), final.visibility, resolution, _shrink(person_work, resolution)),
+            person_mask=work.paste(person_work, shape) > 0.5,
+            clothing_mask=work.paste(cloth_work, shape) > 0.5,
+            clothing_crop=cloth_crop, boundary=boundary_points(cloth_crop),
+            people=[p.box for p in people], person_index=index, detection_pass=which,
+            scores=scores, clothing_source=source, classes=list(classes),
+        )
+        timings["total"] = (time.perf_counter() - start) * 1000
+        result.timings_ms = timings
+        return result

@@ -1,0 +1,63 @@
+"""One detector run on a square crop of the photo, mapped back to original pixels."""
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from garmentkit.frontend.crop import CropTransform
+from garmentkit.frontend.detector import Detector
+
+#: Keypoints with at least this visibility count as seen (extent, checks, drawing).
+SEEN = 0.5
+
+
+@dataclass
+class PosePass:
+    """A detection in ``crop``: keypoints in original pixels (visibility 0 outside the photo),
+    the person mask as a (size, size) float map in crop pixels."""
+
+    crop: CropTransform
+    keypoints: np.ndarray
+    visibility: np.ndarray
+    mask: np.ndarray
+    score: float
+
+    def seen(self) -> np.ndarray:
+        return self.visibility >= SEEN
+
+    def person_component(self) -> np.ndarray:
+        """(size, size) bool: the mask's connected parts that hold the seen keypoints."""
+        mask = (self.mask > 0.5).astype(np.uint8)
+        count, labels = cv2.connectedComponents(mask, connectivity=8)
+        if count <= 1:
+            return mask > 0
+        points = np.round(self.crop.to_crop(self.keypoints[self.seen()])).astype(int)
+        inside = (points >= 0).all(axis=1) & (points < self.crop.size).all(axis=1)
+        keep = np.unique(labels[points[inside, 1], points[inside, 0]])
+        keep = keep[keep > 0]
+        if len(keep) == 0:
+            return mask > 0
+        return np.isin(labels, keep)
+
+    def extent(self) -> tuple[float, float, float, float]:
+        """(x0, y0, x1, y1) original-pixel box of the seen keypoints and the person's mask."""
+        points = [self.keypoints[self.seen()] if self.seen().any() else self.keypoints]
+        ys, xs = np.nonzero(self.person_component())
+        if len(xs):
+            corners = np.array([[xs.min(), ys.min()], [xs.max() + 1, ys.max() + 1]], np.float32)
+            points.append(self.crop.to_image(corners))
+        points = np.concatenate(points)
+        return (float(points[:, 0].min()), float(points[:, 1].min()), float(points[:, 0].max()), float(points[:, 1].max()))
+
+
+def run_pass(detector: Detector, image: np.ndarray, crop: CropTransform) -> PosePass | None:
+    """Run ``detector`` on ``crop`` of ``image``; None if it finds nobody."""
+    found = detector.detect(crop.extract(image))
+    if found is None:
+        return None
+    keypoints = crop.to_image(found.keypoints)
+    height, width = image.shape[:2]
+    inside = (keypoints[:, 0] >= 0) & (keypoints[:, 0] < width) & (keypoints[:, 1] >= 0) & (keypoints[:, 1] < height)
+    return PosePass(crop, keypoints, np.where(inside, found.visibility, 0.0).astype(np.float32),
+                    found.person_mask.astype(np.float32), found.score)

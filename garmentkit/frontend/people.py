@@ -1,0 +1,86 @@
+"""Everybody in a photo: the detector's main person plus one pose run per other person it lists."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from garmentkit.body2d import KP
+from garmentkit.frontend.crop import CropTransform, square_around, whole_image
+from garmentkit.frontend.detector import Detector, PersonHint
+from garmentkit.frontend.passes import PosePass, run_pass
+
+_HEAD = [KP[n] for n in ("nose", "left_eye", "right_eye", "left_ear", "right_ear")]
+
+
+@dataclass
+class Person:
+    """One person: ``box`` (x0, y0, x1, y1) in original pixels; ``found`` is None when the
+    detector listed them but found no body."""
+
+    box: tuple[float, float, float, float]
+    found: PosePass | None
+
+    @property
+    def area(self) -> float:
+        return (self.box[2] - self.box[0]) * (self.box[3] - self.box[1])
+
+
+def _grow(box: tuple[float, float, float, float], factor: float) -> tuple[float, float, float, float]:
+    cx, cy, hw, hh = (box[0] + box[2]) / 2, (box[1] + box[3]) / 2, (box[2] - box[0]) / 2, (box[3] - box[1]) / 2
+    return cx - hw * factor, cy - hh * factor, cx + hw * factor, cy + hh * factor
+
+
+def _head_in(found: PosePass, head: tuple[float, float, float, float]) -> bool:
+    """Whether the detection's head keypoints sit in ``head`` (grown 1.5x)."""
+    x0, y0, x1, y1 = _grow(head, 1.5)
+    centre = np.median(found.keypoints[_HEAD], axis=0)
+    return bool(x0 <= centre[0] <= x1 and y0 <= centre[1] <= y1)
+
+
+def _hints(detector: Detector, image: np.ndarray, view: CropTransform) -> list[PersonHint]:
+    """The detector's people list in original pixels."""
+    hints = []
+    for hint in detector.find_people(view.extract(image)):
+        box = view.to_image(np.reshape(hint.box, (2, 2))).ravel()
+        head = view.to_image(np.reshape(hint.head, (2, 2))).ravel()
+        hints.append(PersonHint(tuple(map(float, box)), tuple(map(float, head)), hint.score))
+    return hints
+
+
+def find_people(detector: Detector, image: np.ndarray, resolution: int, padding: float) -> list[Person]:
+    """Every person seen, largest first; each listed person gets their own pose run on a crop."""
+    height, width = image.shape[:2]
+    view = whole_image(width, height, resolution)
+    main = run_pass(detector, image, view)
+    people: list[Person] = []
+    main_matched = False
+    for hint in _hints(detector, image, view):
+        if main is not None and not main_matched and _head_in(main, hint.head):
+            people.append(Person(main.extent(), main))
+            main_matched = True
+            continue
+        found = run_pass(detector, image, square_around(hint.box, padding, resolution))
+        if found is not None and _head_in(found, hint.head):
+            people.append(Person(found.extent(), found))
+        else:
+            people.append(Person(hint.box, None))
+    if main is not None and not main_matched:
+        people.append(Person(main.extent(), main))
+    if not people:
+        found = _zoom_search(detector, image, resolution)
+        people = [Person(found.extent(), found)] if found is not None else []
+    return sorted(people, key=lambda p: -p.area)
+
+
+def _zoom_search(detector: Detector, image: np.ndarray, resolution: int) -> PosePass | None:
+    """For people too small to see at whole-image scale: the most confident of 3 x 3 half-size windows."""
+    view = whole_image(image.shape[1], image.shape[0], resolution)
+    side = view.side // 2
+    best = None
+    for gy in range(3):
+        for gx in range(3):
+            window = CropTransform(view.x0 + gx * side // 2, view.y0 + gy * side // 2, side, resolution)
+            found = run_pass(detector, image, window)
+            if found is not None and (best is None or found.score > best.score):
+                best = found
+    return best
