@@ -1,0 +1,38 @@
+"""``garmentkit make-builtin-garments``: regenerate the shipped garment bundles from the body model."""
+
+from pathlib import Path
+
+import typer
+
+from garmentkit.cli.app import OVERRIDES_HELP
+from garmentkit.config import load_config
+
+
+def make_builtin_garments(
+    overrides: list[str] = typer.Argument(None, help=OVERRIDES_HELP),
+    out: Path = typer.Option(None, "--out", help="Folder to write the bundles into [default: the repository's garments/]."),
+    only: list[str] = typer.Option(None, "--only", help="Make only this garment (repeatable)."),
+) -> None:
+    """Cut, ease and bind the built-in garments (tshirt, longsleeve, sleeveless, dress) from the
+    body's helper bodysuit and write their bundles. Deterministic: the same config gives the same files."""
+    from tqdm import tqdm
+
+    from garmentkit.body.model import load_body_model
+    from garmentkit.errors import ConfigError
+    from garmentkit.garment.builtin_templates import BUILTIN_RECIPES, write_generated_bundle
+    from garmentkit.paths import BUILTIN_GARMENTS_DIR
+
+    cfg = load_config(overrides or [])
+    names = only or list(BUILTIN_RECIPES)
+    unknown = sorted(set(names) - set(BUILTIN_RECIPES))
+    if unknown:
+        raise ConfigError(f"--only {', '.join(unknown)}: not a built-in garment (choose from {', '.join(BUILTIN_RECIPES)})")
+    body = load_body_model(cfg.body.model)
+    folder = out or BUILTIN_GARMENTS_DIR
+    for name in tqdm(names, desc="garments", unit="garment"):
+        target = write_generated_bundle(BUILTIN_RECIPES[name], folder / name, body, cfg.garment_build)
+        tqdm.write(f"wrote {target}")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("make-builtin-garments")(make_builtin_garments)
