@@ -30,11 +30,19 @@ UNITS = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001}
 GARMENT_EXTENT_M = (0.1, 2.5)
 #: The similarity fit may scale by this factor either way from the unit: the file's body may be
 #: smaller or larger than the canonical one.
-SCALE_SLACK = 1.35
+SCALE_SLACK = 1.25
 #: Fraction of the garment (nearest to the body) that drives the similarity fit: tight parts
 #: (collar, shoulders, waistband) touch the body, loose parts (hems, skirts) do not.
 TRIM = 0.6
 MAX_FIT_POINTS = 3000
+COARSE_POINTS = 500
+#: Before the fit, the garment slides vertically this far (in steps) to its best height; the
+#: fit may then move it at most ``MAX_SHIFT_M`` from where the file's origin put it.
+SLIDE_M = 0.3
+SLIDE_STEP_M = 0.025
+MAX_SHIFT_M = 0.45
+#: Largest ``one_sidedness`` of a garment that goes around the body.
+MAX_ONE_SIDEDNESS = 0.6
 #: Smooth fit: aim a little beyond the ease (the smoothing pulls targets back), and how strongly
 #: vertices already clear of the body keep their place.
 OVERSHOOT = 1.2
@@ -61,6 +69,11 @@ class Placement:
     up_axis: str
     transform: Similarity
     residual_m: float
+    one_sidedness: float  # see ``one_sidedness``
+
+    @property
+    def wraps(self) -> bool:
+        return self.one_sidedness <= MAX_ONE_SIDEDNESS
 
 
 def _umeyama(source: np.ndarray, target: np.ndarray, scale_range: tuple[float, float]) -> Similarity:
@@ -88,6 +101,13 @@ def fit_similarity(points: np.ndarray, query: MeshQuery, start: Similarity, scal
     return transform
 
 
+def one_sidedness(points: np.ndarray, query: MeshQuery) -> float:
+    """Length of the mean body normal under ``points``: about 0 for a garment that goes around the
+    body (measured: at most 0.13 for the MakeHuman test garments), near 1 for a patch lying on
+    one side of it (e.g. a garment read in the wrong unit)."""
+    return float(np.linalg.norm(query.closest(points.astype(np.float32)).normals.mean(axis=0)))
+
+
 def median_distance(points: np.ndarray, query: MeshQuery) -> float:
     """Median distance of ``points`` (canonical frame) to the body surface."""
     return float(np.median(query.closest(points.astype(np.float32)).distance))
@@ -106,25 +126,45 @@ def _readings(points: np.ndarray, units: str | None) -> list[tuple[str, str]]:
     return [(unit, up) for unit in chosen for up in UP_AXES]
 
 
+def _trimmed_distance(points: np.ndarray, query: MeshQuery) -> float:
+    distance = np.sort(query.closest(points.astype(np.float32)).distance)
+    return float(distance[: max(1, int(TRIM * len(distance)))].mean())
+
+
+def _slide(points: np.ndarray, query: MeshQuery, start: Similarity) -> Similarity:
+    """``start`` moved up or down (within ``SLIDE_M``) to where the garment is nearest the body:
+    the file's body may be taller or shorter than the canonical one."""
+    placed = start.apply(points)
+    offsets = np.arange(-SLIDE_M, SLIDE_M + 1e-9, SLIDE_STEP_M)
+    scores = [_trimmed_distance(placed + [0.0, 0.0, dz], query) for dz in offsets]
+    best = offsets[int(np.argmin(scores))]
+    return Similarity(start.rotation, start.scale, start.translation + [0.0, 0.0, best])
+
+
 def place(points: np.ndarray, body: BodyModel, query: MeshQuery, units: str | None, gap: float,
           iterations: int) -> Placement | None:
     """Best placement of ``points`` (file frame) on ``body`` over unit/up-axis/origin readings, or
-    None when no unit makes it garment-sized. ``units`` forces one unit."""
+    None when no unit makes it garment-sized. ``units`` forces one unit. A reading whose fit moves
+    the garment more than ``MAX_SHIFT_M`` is not trusted: it keeps its starting placement (and so
+    a garment modelled away from the body ends far from it)."""
     sample = _subsample(points, MAX_FIT_POINTS)
+    coarse = _subsample(points, COARSE_POINTS)
     extent = float(np.ptp(points, axis=0).max())
     floor = float(body.rest_vertices[:, 2].min())
-    best, best_score = None, np.inf
+    centre = sample.mean(axis=0)
+    readings = []
     for unit, up in _readings(points, units):
         factor = UNITS[unit]
         for origin_z in (0.0, floor):  # the file's origin at the pelvis, or at the floor
             start = Similarity(UP_AXES[up], factor, np.array([0.0, 0.0, origin_z]))
             scale_range = (factor / SCALE_SLACK, factor * SCALE_SLACK)
-            transform = fit_similarity(sample, query, start, scale_range, gap, iterations)
-            residual = median_distance(transform.apply(sample), query)
-            score = residual / (extent * transform.scale)
-            if score < best_score:
-                best, best_score = Placement(unit, up, transform, residual), score
-    return best
+            transform = fit_similarity(sample, query, _slide(coarse, query, start), scale_range, gap, iterations)
+            if np.linalg.norm(transform.apply(centre) - start.apply(centre)) > MAX_SHIFT_M:
+                transform = start
+            placed = transform.apply(sample)
+            readings.append(Placement(unit, up, transform, median_distance(placed, query), one_sidedness(placed, query)))
+    # a garment that goes around the body first, then the one nearest it relative to its size
+    return min(readings, key=lambda r: (not r.wraps, r.residual_m / (extent * r.transform.scale)), default=None)
 
 
 def _edge_laplacian(faces: np.ndarray, count: int) -> sp.csr_matrix:

@@ -173,6 +173,10 @@ def _placement(mesh: ObjMesh, body: BodyModel, query: MeshQuery, options: Import
         raise InputError(f"the mesh is {extent:g} units across: no unit ({', '.join(UNITS)}) makes it "
                          "garment-sized; pass --units")
     _check_residual(placement.residual_m, cfg)
+    if not placement.wraps:
+        raise InputError(f"the garment does not go around the body under any reading of its units and up axis "
+                         f"(best: {placement.units}, {placement.up_axis.upper()} up, it lies on one side of the body): "
+                         "model it on a body standing at the origin in the A-pose, or pass --units")
     return placement
 
 

@@ -18,6 +18,9 @@ from garmentkit.errors import InputError
 from garmentkit.o3d import open3d
 
 _INDEX_SUFFIX = re.compile(rb"/\S*")  # "12/5/7" -> "12": keep the position index only
+_VERTEX_START = re.compile(rb"^v[ \t]", re.MULTILINE)
+_VERTEX = re.compile(rb"^v[ \t]+(\S+)[ \t]+(\S+)[ \t]+(\S+)", re.MULTILINE)
+_FACE = re.compile(rb"^f[ \t]+([^\r\n]*)", re.MULTILINE)
 
 
 @dataclass
@@ -28,85 +31,91 @@ class ObjMesh:
     faces: np.ndarray  # (F, 3) int64
 
 
-def _fan(polygons: list[np.ndarray]) -> np.ndarray:
-    """Fan-triangulate polygons (each an index array of length >= 3)."""
-    by_size: dict[int, list[np.ndarray]] = {}
-    for poly in polygons:
-        by_size.setdefault(len(poly), []).append(poly)
+def _parse_faces(text: list[bytes], seen: np.ndarray, vertex_count: int, path: Path) -> np.ndarray:
+    """Fan-triangulated (F, 3) 0-based position indices from the bodies of the ``f`` lines;
+    ``seen[i]`` is the number of vertices defined before face line ``i`` (for negative indices)."""
+    joined = _INDEX_SUFFIX.sub(b"", b"\n".join(text))
+    chars = np.frombuffer(joined, dtype=np.uint8)
+    blank = np.isin(chars, np.frombuffer(b" \t\n\r\v\f", dtype=np.uint8))
+    token_start = ~blank & np.concatenate([[True], blank[:-1]])
+    line = np.cumsum(chars == ord("\n")) if len(chars) else chars.astype(np.int64)
+    counts = np.bincount(line[token_start], minlength=len(text)).astype(np.int64)
+    try:
+        flat = np.array(joined.split(), dtype=np.bytes_).astype(np.int64)
+    except ValueError:
+        raise InputError(f"{path}: a face line holds something other than vertex indices") from None
+    flat = np.where(flat < 0, np.repeat(seen, counts) + flat, flat - 1)  # 1-based; negative: relative
+    if len(flat) and (flat.min() < 0 or flat.max() >= vertex_count):
+        bad = int(flat.max() + 1 if flat.max() >= vertex_count else flat.min() + 1)
+        raise InputError(f"{path}: a face refers to vertex {bad} but the file has {vertex_count} vertices")
+    starts = np.cumsum(counts) - counts
     triangles = []
-    for size, group in by_size.items():
-        block = np.stack(group)
+    for size in np.unique(counts[counts >= 3]):  # faces of fewer than three corners have no area
+        first = starts[counts == size]
         for k in range(1, size - 1):
-            triangles.append(block[:, [0, k, k + 1]])
+            triangles.append(flat[np.stack([first, first + k, first + k + 1], axis=1)])
     return np.concatenate(triangles) if triangles else np.zeros((0, 3), dtype=np.int64)
 
 
-def _parse_faces(lines: list[bytes], seen_vertices: list[int], vertex_count: int, path: Path) -> np.ndarray:
-    polygons = []
-    for line, seen in zip(lines, seen_vertices):
-        tokens = _INDEX_SUFFIX.sub(b"", line).split()[1:]
-        if len(tokens) < 3:
-            continue  # a face of fewer than three corners has no area
-        try:
-            index = np.array([int(t) for t in tokens], dtype=np.int64)
-        except ValueError:
-            raise InputError(f"{path}: bad face line '{line.decode(errors='replace')[:60]}'") from None
-        index = np.where(index < 0, seen + index, index - 1)  # OBJ: 1-based, negative = relative
-        if (index < 0).any() or (index >= vertex_count).any():
-            raise InputError(f"{path}: a face refers to vertex {int(index.max()) + 1} but the file has {vertex_count} vertices")
-        polygons.append(index)
-    return _fan(polygons)
+def _too_many(path: Path, count: int, what: str, max_faces: int) -> InputError:
+    return InputError(f"{path}: {count} {what} is more than add_garment.max_faces={max_faces}; "
+                      "decimate the mesh first (or raise the limit)")
 
 
 def read_obj(path: Path, max_faces: int) -> ObjMesh:
     """Read ``path``; raise ``InputError`` if it is missing, not an OBJ, empty, has NaN vertices, or
-    has more than ``max_faces`` faces (checked before parsing them)."""
+    has more than ``max_faces`` faces (counted before any face is parsed)."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: no such file")
     data = path.read_bytes()
     if b"\x00" in data[:65536]:
         raise InputError(f"{path}: not a Wavefront OBJ (binary data; export the mesh as .obj)")
-    face_lines = data.count(b"\nf ") + data.startswith(b"f ")
+    face_lines = data.count(b"\nf ") + data.count(b"\nf\t") + data.startswith((b"f ", b"f\t"))
     if face_lines > max_faces:
-        raise InputError(f"{path}: {face_lines} faces is more than add_garment.max_faces={max_faces}; "
-                         "decimate the mesh first (or raise the limit)")
-    vertex_lines, faces, seen = [], [], []
-    for line in data.splitlines():
-        if line.startswith(b"v "):
-            vertex_lines.append(line)
-        elif line.startswith(b"f "):
-            faces.append(line)
-            seen.append(len(vertex_lines))
-    if not vertex_lines and not faces:
+        raise _too_many(path, face_lines, "faces", max_faces)
+    vertex_lines = len(_VERTEX_START.findall(data))
+    if not vertex_lines and not face_lines:
         raise InputError(f"{path}: not a Wavefront OBJ (no 'v' or 'f' lines)")
+    numbers = _VERTEX.findall(data)
+    if len(numbers) != vertex_lines:
+        raise InputError(f"{path}: a vertex line does not hold three numbers")
     try:
-        vertices = np.array([line.split()[1:4] for line in vertex_lines], dtype=np.float64).reshape(-1, 3)
+        vertices = np.array(numbers, dtype=np.bytes_).astype(np.float64).reshape(-1, 3)
     except ValueError:
         raise InputError(f"{path}: a vertex line does not hold three numbers") from None
+    faces = _FACE.findall(data)
+    seen = np.full(len(faces), len(vertices), dtype=np.int64)
+    if any(b"-" in face for face in faces):  # relative indices: count the vertices before each face
+        vertex_at = np.array([m.start() for m in _VERTEX_START.finditer(data)], dtype=np.int64)
+        seen = np.searchsorted(vertex_at, [m.start() for m in _FACE.finditer(data)])
     triangles = _parse_faces(faces, seen, len(vertices), path)
     if len(triangles) > max_faces:
-        raise InputError(f"{path}: {len(triangles)} triangles is more than add_garment.max_faces={max_faces}; "
-                         "decimate the mesh first (or raise the limit)")
+        raise _too_many(path, len(triangles), "triangles", max_faces)
     return clean_mesh(ObjMesh(vertices, triangles), path)
+
+
+def _unique_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(index of the first occurrence of each distinct row, in file order; row -> distinct id)."""
+    rows = np.ascontiguousarray(rows)
+    keys = rows.view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1]))).ravel()
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return first[order], rank[inverse.ravel()]
 
 
 def clean_mesh(mesh: ObjMesh, path: Path) -> ObjMesh:
     """Weld coincident vertices, drop degenerate and repeated triangles and unused vertices."""
     if len(mesh.faces) == 0:
         raise InputError(f"{path}: the mesh has no faces")
-    used = np.unique(mesh.faces)
-    if not np.isfinite(mesh.vertices[used]).all():
+    if not np.isfinite(mesh.vertices[np.unique(mesh.faces)]).all():
         raise InputError(f"{path}: the mesh has NaN or infinite vertex coordinates")
-    _, first, inverse = np.unique(mesh.vertices, axis=0, return_index=True, return_inverse=True)
-    order = np.argsort(first)  # keep the file's vertex order
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    positions = mesh.vertices[first[order]]
-    faces = rank[inverse.reshape(-1)][mesh.faces]
+    first, weld = _unique_rows(mesh.vertices + 0.0)  # + 0.0: -0.0 and 0.0 weld together
+    positions, faces = mesh.vertices[first], weld[mesh.faces]
     faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])]
-    _, first = np.unique(np.sort(faces, axis=1), axis=0, return_index=True)
-    faces = faces[np.sort(first)]
+    faces = faces[np.sort(_unique_rows(np.sort(faces, axis=1))[0])]
     area = np.linalg.norm(np.cross(positions[faces[:, 1]] - positions[faces[:, 0]],
                                    positions[faces[:, 2]] - positions[faces[:, 0]]), axis=1)
     faces = faces[area > 0]
