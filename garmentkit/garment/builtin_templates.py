@@ -75,7 +75,7 @@ BUILTIN_RECIPES: dict[str, GarmentRecipe] = {
                       ease_cuff_m=0.022),
         GarmentRecipe("sleeveless", "sleeveless top with armholes, hem at the hips", None, -0.05),
         GarmentRecipe("dress", "sleeveless dress from the shoulders to just above the knees, one-tube skirt",
-                      None, -0.93, neck=(0.09, 0.12, 0.075), ease_hem_m=0.07),
+                      None, -0.93, neck=(0.09, 0.12, 0.075), ease_hem_m=0.05),
     )
 }
 
