@@ -23,11 +23,12 @@ OVERRIDES_HELP = "Config overrides, key=value (see conf/config.yaml)."
 
 
 def _register_commands() -> None:
-    from garmentkit.cli import add_garment, builtin_garments, garments, setup
+    from garmentkit.cli import add_garment, builtin_garments, detect, garments, setup
     from garmentkit.plugins.manager import plugin_manager
 
     add_garment.register(app)
     builtin_garments.register(app)
+    detect.register(app)
     garments.register(app)
     setup.register(app)
     plugin_manager().hook.register_commands(cli=app)

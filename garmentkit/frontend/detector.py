@@ -92,6 +92,9 @@ class MediaPipeDetector:
                 min_detection_confidence=min_confidence,
             )
             self._faces = mp.solutions.face_detection.FaceDetection(model_selection=1, min_detection_confidence=min_confidence)
+            blank = np.zeros((64, 64, 3), np.uint8)  # graphs load their models on worker threads:
+            self._pose.process(blank)  # wait for that here, while their log lines are silenced
+            self._faces.process(blank)
 
     def detect(self, rgb: np.ndarray) -> PoseDetection | None:
         with _quiet_native_logs():

@@ -59,5 +59,6 @@ def run_pass(detector: Detector, image: np.ndarray, crop: CropTransform) -> Pose
     keypoints = crop.to_image(found.keypoints)
     height, width = image.shape[:2]
     inside = (keypoints[:, 0] >= 0) & (keypoints[:, 0] < width) & (keypoints[:, 1] >= 0) & (keypoints[:, 1] < height)
+    in_photo = crop.extract(np.ones((height, width), np.uint8)).astype(np.float32)  # no person in the padding
     return PosePass(crop, keypoints, np.where(inside, found.visibility, 0.0).astype(np.float32),
-                    found.person_mask.astype(np.float32), found.score)
+                    found.person_mask.astype(np.float32) * in_photo, found.score)

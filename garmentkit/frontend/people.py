@@ -47,23 +47,43 @@ def _hints(detector: Detector, image: np.ndarray, view: CropTransform) -> list[P
     return hints
 
 
+def _without_heads(image: np.ndarray, heads: list[tuple[float, float, float, float]]) -> np.ndarray:
+    """A copy of ``image`` with the ``heads`` boxes (grown 1.3x) greyed out, so that a detector
+    that starts from the face (BlazePose does) finds somebody else."""
+    blanked = image.copy()
+    height, width = image.shape[:2]
+    for head in heads:
+        x0, y0, x1, y1 = (int(round(v)) for v in _grow(head, 1.3))
+        blanked[max(y0, 0):min(y1, height), max(x0, 0):min(x1, width)] = 127
+    return blanked
+
+
 def find_people(detector: Detector, image: np.ndarray, resolution: int, padding: float) -> list[Person]:
-    """Every person seen, largest first; each listed person gets their own pose run on a crop."""
+    """Every person seen, largest first; each listed person gets their own pose run on a crop
+    in which the other people's heads are greyed out."""
     height, width = image.shape[:2]
     view = whole_image(width, height, resolution)
     main = run_pass(detector, image, view)
+    hints = _hints(detector, image, view)
     people: list[Person] = []
     main_matched = False
-    for hint in _hints(detector, image, view):
+    for i, hint in enumerate(hints):
         if main is not None and not main_matched and _head_in(main, hint.head):
             people.append(Person(main.extent(), main))
             main_matched = True
             continue
-        found = run_pass(detector, image, square_around(hint.box, padding, resolution))
+        box = tuple(float(v) for v in np.clip(hint.box, 0, [width, height, width, height]))
+        others = _without_heads(image, [h.head for j, h in enumerate(hints) if j != i])
+        found = None
+        for framing in (square_around(box, padding, resolution), square_around(hint.box, padding, resolution),
+                        square_around(box, 1.0, resolution)):  # the detector is sensitive to framing
+            found = run_pass(detector, others, framing)
+            if found is not None and _head_in(found, hint.head):
+                break
         if found is not None and _head_in(found, hint.head):
             people.append(Person(found.extent(), found))
         else:
-            people.append(Person(hint.box, None))
+            people.append(Person(box, None))
     if main is not None and not main_matched:
         people.append(Person(main.extent(), main))
     if not people:
