@@ -6,9 +6,10 @@
 2. **Similarity fit**: a trimmed ICP (rotation, uniform scale, translation; the scale kept within
    ``SCALE_SLACK`` of the unit's) pulls the garment's closest points onto the body surface offset
    by the ease. The reading that ends nearest the body, relative to its size, wins.
-3. **Smooth fit**: where the garment is inside the body or closer than the ease, it is moved out
-   with a smooth (membrane-regularised) displacement field, so it follows the body without kinks;
-   a last per-vertex push guarantees the ease.
+3. **Smooth fit**: the parts that were tight on the file's body (near ours after step 2, or inside
+   it) are moved onto the body at the ease with a smooth (membrane-regularised) displacement
+   field, so the garment follows this body's shape without kinks; a last per-vertex push
+   guarantees the ease.
 """
 
 from dataclasses import dataclass
@@ -43,10 +44,14 @@ SLIDE_STEP_M = 0.025
 MAX_SHIFT_M = 0.45
 #: Largest ``one_sidedness`` of a garment that goes around the body.
 MAX_ONE_SIDEDNESS = 0.6
-#: Smooth fit: aim a little beyond the ease (the smoothing pulls targets back), and how strongly
-#: vertices already clear of the body keep their place.
-OVERSHOOT = 1.2
+#: Smooth fit: garment parts this close to the body after alignment are fitted onto it; the
+#: others keep their place with this weight; membrane smoothness of the displacement field.
+#: Measured against the MakeHuman garments' own placement (their .mhclo binding, test-only):
+#: contact sets agree with IoU 0.90-0.94 (0.73 for the skirt), against 0.51-0.66 without it.
+FIT_BAND_M = 0.02
 KEEP_WEIGHT = 0.25
+SMOOTHNESS = 8.0
+FIT_ROUNDS = 5
 
 
 @dataclass
@@ -176,20 +181,20 @@ def _edge_laplacian(faces: np.ndarray, count: int) -> sp.csr_matrix:
     return sp.diags(np.asarray(adjacency.sum(axis=1)).ravel()) - adjacency
 
 
-def fit_to_body(vertices: np.ndarray, faces: np.ndarray, query: MeshQuery, ease: float, iterations: int,
-                smoothness: float = 4.0) -> np.ndarray:
-    """Move the garment out of the body to at least ``ease`` with a smooth displacement field:
-    each round solves (W + smoothness * L) D = W D_wanted, where D_wanted moves vertices closer
-    than the ease out along the body normal and keeps the others (with a lower weight) in place."""
+def fit_to_body(vertices: np.ndarray, faces: np.ndarray, query: MeshQuery, ease: float) -> np.ndarray:
+    """Fit the aligned garment onto the body with a smooth displacement field, then guarantee the ease.
+
+    The parts closer than ``FIT_BAND_M`` to the body (or inside it) were tight on the file's body:
+    they move to ``ease`` outside along the body normal; the others keep their place (with a lower
+    weight). Each round solves (W + smoothness * L) D = W D_wanted on the mesh graph Laplacian L.
+    """
     current = np.asarray(vertices, dtype=np.float64)
-    laplacian = smoothness * _edge_laplacian(faces, len(current))
-    for _ in range(iterations):
-        inside = query.signed_distance(current.astype(np.float32)) < ease
-        if not inside.any():
-            break
-        near = query.closest(current[inside].astype(np.float32))
+    laplacian = SMOOTHNESS * _edge_laplacian(faces, len(current))
+    for _ in range(FIT_ROUNDS):
+        tight = query.signed_distance(current.astype(np.float32)) < FIT_BAND_M
+        near = query.closest(current[tight].astype(np.float32))
         wanted = np.zeros_like(current)
-        wanted[inside] = near.points + OVERSHOOT * ease * near.normals - current[inside]
-        weights = sp.diags(np.where(inside, 1.0, KEEP_WEIGHT))
+        wanted[tight] = near.points + ease * near.normals - current[tight]
+        weights = sp.diags(np.where(tight, 1.0, KEEP_WEIGHT))
         current = current + spsolve((weights + laplacian).tocsc(), weights @ wanted)
     return query.push_outside(current, ease).astype(np.float64)

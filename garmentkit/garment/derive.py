@@ -54,8 +54,12 @@ def _transfer_skinning(body: BodyModel, faces: np.ndarray, bary: np.ndarray, k: 
     return bones.astype(np.int64), weights.astype(np.float32)
 
 
-def bind_garment(vertices: np.ndarray, body: BodyModel, contact_threshold: float, skin_k: int) -> GarmentBinding:
-    """Bind a canonical-frame garment to ``body``; raises ``InputError`` if nothing touches it."""
+def bind_garment(vertices: np.ndarray, body: BodyModel, contact_threshold: float, skin_k: int,
+                 free: np.ndarray | None = None) -> GarmentBinding:
+    """Bind a canonical-frame garment to ``body``; raises ``InputError`` if nothing touches it.
+
+    ``free`` (M,) bool marks vertices that must not be contacts even when close (free hems).
+    """
     query = MeshQuery(body.rest_vertices, body.faces)
     near = query.closest(vertices)
     tri = body.faces[near.faces]
@@ -63,7 +67,8 @@ def bind_garment(vertices: np.ndarray, body: BodyModel, contact_threshold: float
     parts = body.vertex_parts[corner]
     bones, weights = _transfer_skinning(body, near.faces, near.barycentric, skin_k)
 
-    contact = np.flatnonzero(near.distance <= contact_threshold)
+    close = near.distance <= contact_threshold
+    contact = np.flatnonzero(close if free is None else close & ~free)
     if len(contact) == 0:
         raise InputError(
             f"no garment vertex is within {contact_threshold * 1000:.0f} mm of the body "

@@ -20,6 +20,7 @@ from garmentkit.errors import InputError
 from garmentkit.garment.align import SCALE_SLACK, UNITS, Placement, fit_similarity, fit_to_body, median_distance, place
 from garmentkit.garment.bundle import KINDS, PREVIEW_FILE, GarmentBundle, GarmentSpec, load_bundle, write_bundle
 from garmentkit.garment.derive import bind_garment, infer_kind
+from garmentkit.garment.hems import free_hems
 from garmentkit.garment.obj_input import ObjMesh, compact, components, decimate, read_obj
 from garmentkit.garment.preview import preview_image, write_preview
 from garmentkit.geometry import MeshQuery
@@ -220,8 +221,10 @@ def import_garment(path: Path, options: ImportOptions, cfg: DictConfig, body: Bo
     aligned = transform.apply(garment.vertices)
     residual = median_distance(aligned, query)
     _check_residual(residual, cfg)
-    vertices = fit_to_body(aligned, garment.faces, query, cfg.garment_build.ease_m, iterations=5).astype(np.float32)
-    binding = bind_garment(vertices, body, cfg.garment_build.contact_threshold_m, cfg.garment_build.skin_weights_per_vertex)
+    vertices = fit_to_body(aligned, garment.faces, query, cfg.garment_build.ease_m).astype(np.float32)
+    threshold = cfg.garment_build.contact_threshold_m
+    free = free_hems(garment.faces, query.closest(vertices).distance, threshold)
+    binding = bind_garment(vertices, body, threshold, cfg.garment_build.skin_weights_per_vertex, free=free)
     kind, classes = infer_kind(vertices, binding, body)
     if options.kind is not None and options.kind != kind:
         notes.append(f"kind {options.kind} (given) instead of {kind} (inferred)")

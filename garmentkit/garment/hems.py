@@ -1,0 +1,28 @@
+"""Boundary loops of a garment mesh (collar, cuffs, hems) and which of them hang free of the body."""
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+
+def boundary_loops(faces: np.ndarray, vertex_count: int) -> list[np.ndarray]:
+    """Vertex ids of each boundary loop (edges used by one triangle only), joined by shared vertices."""
+    edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    unique, count = np.unique(edges, axis=0, return_counts=True)
+    border = unique[count == 1]
+    if len(border) == 0:
+        return []
+    graph = coo_matrix((np.ones(len(border)), (border[:, 0], border[:, 1])), shape=(vertex_count, vertex_count))
+    _, labels = connected_components(graph, directed=False)
+    on_border = np.unique(border)
+    return [on_border[labels[on_border] == label] for label in np.unique(labels[on_border])]
+
+
+def free_hems(faces: np.ndarray, body_distance: np.ndarray, threshold: float) -> np.ndarray:
+    """(M,) bool: vertices of boundary loops that are mostly off the body (median distance over
+    ``threshold``), e.g. a skirt's hem, whose few vertices near the legs must not be contacts."""
+    free = np.zeros(len(body_distance), dtype=bool)
+    for loop in boundary_loops(faces, len(body_distance)):
+        if np.median(body_distance[loop]) > threshold:
+            free[loop] = True
+    return free
