@@ -6,7 +6,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import pluggy
+
 from garmentkit.errors import BundleError, ConfigError
+from garmentkit.plugins import builtin
 from garmentkit.plugins.manager import plugin_manager
 
 BUNDLE_FILE = "garment.yaml"
@@ -30,11 +33,20 @@ def _bundle_dirs(path: Path) -> list[Path]:
     return sorted(p for p in path.iterdir() if (p / BUNDLE_FILE).is_file())
 
 
+def _builtin_first(hook: pluggy.HookCaller) -> list[pluggy.HookImpl]:
+    """A hook's implementations, garmentkit's built-ins first, then plugins in registration order.
+
+    pluggy's ``get_hookimpls()`` lists them in registration order (it *calls* them in reverse), and
+    a plugin's ``tryfirst``/``trylast`` moves it in that list, so the built-ins are put first here.
+    """
+    return sorted(hook.get_hookimpls(), key=lambda impl: impl.plugin is not builtin)
+
+
 def garment_entries() -> dict[str, GarmentEntry]:
-    """All registered garments by name; on a name clash the first registration wins."""
+    """All registered garments by name; on a name clash the built-ins win, then the first plugin."""
     entries: dict[str, GarmentEntry] = {}
     pm = plugin_manager()
-    for impl in reversed(pm.hook.register_garments.get_hookimpls()):  # built-ins first
+    for impl in _builtin_first(pm.hook.register_garments):
         plugin_name = pm.get_name(impl.plugin) or "?"
         found: list[Path] = []
         impl.function(register=found.append)
@@ -66,7 +78,7 @@ def components(kind: str) -> dict[str, Callable[..., Any]]:
         if component_kind == kind:
             found.setdefault(name, factory)
 
-    for impl in reversed(plugin_manager().hook.register_components.get_hookimpls()):
+    for impl in _builtin_first(plugin_manager().hook.register_components):
         impl.function(register=register)
     return found
 

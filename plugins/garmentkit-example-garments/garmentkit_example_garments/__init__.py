@@ -1,0 +1,1 @@
+"""Example garmentkit plugin: one garment bundle shipped as package data."""
