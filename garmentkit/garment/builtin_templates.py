@@ -22,7 +22,6 @@ hips" or "sleeve at mid upper arm".
 import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import trimesh
@@ -34,7 +33,8 @@ from garmentkit.errors import ConfigError
 from garmentkit.garment.bundle import PREVIEW_FILE, GarmentSpec, write_bundle
 from garmentkit.garment.derive import bind_garment, infer_kind
 from garmentkit.garment.preview import preview_image, write_preview
-from garmentkit.garment.cutting import (Field, boundary_loops, connected_side, cut_away, neck_field,
+from garmentkit.config_schema import GarmentBuildConfig
+from garmentkit.garment.cutting import (Field, boundary_loops, connected_side, cut_away, face_edges, neck_field,
                                         plane_field, smooth)
 from garmentkit.geometry import MeshQuery
 
@@ -43,7 +43,10 @@ DRAPE_PARTS = ("torso", "pelvis", "thigh_l", "thigh_r", "calf_l", "calf_r")
 #: Recipe height of the lowest torso cut that stays one tube (the bodysuit's crotch is lower);
 #: longer garments get a skirt lofted from there.
 SKIRT_TOP = -0.07
+#: How far above a height the body cross-sections the cloth hangs around reach (from the bust down,
+#: a loose top falls straight).
 HANG_M = 0.25
+#: Height step of the drape table.
 GRID_STEP_M = 0.01
 
 
@@ -145,7 +148,7 @@ def _armpit(body: BodyModel, side: str) -> np.ndarray:
     parts = body.vertex_parts
     torso = parts == PART_NAMES.index("torso")
     arm = np.isin(parts, [PART_NAMES.index(f"{p}_{side}") for p in ("shoulder", "upperarm")])
-    edges = np.concatenate([body.faces[:, [0, 1]], body.faces[:, [1, 2]], body.faces[:, [2, 0]]])
+    edges = face_edges(body.faces)
     meet = np.unique(np.concatenate([edges[torso[edges[:, 0]] & arm[edges[:, 1]], 0],
                                      edges[arm[edges[:, 0]] & torso[edges[:, 1]], 1]]))
     points = body.rest_vertices[meet].astype(np.float64)
@@ -270,8 +273,14 @@ def _lower_armpits(vertices: np.ndarray, marks: _Landmarks, depth: float = 0.035
     return out
 
 
-def _ease(recipe: GarmentRecipe, marks: _Landmarks, vertices: np.ndarray, faces: np.ndarray,
-          body: BodyModel, ease_m: float) -> np.ndarray:
+def _ease_targets(recipe: GarmentRecipe, marks: _Landmarks, vertices: np.ndarray, faces: np.ndarray,
+                  ease_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per vertex: the gap to keep from the body, and how much the torso drape applies.
+
+    On the torso the gap grows from ``ease_m`` at shoulder height to the chest ease at the armpits
+    and the hem ease at the hem; on a sleeve from ``ease_m`` at the shoulder to the cuff ease at its
+    end, blended over 3 cm past the armhole plane. The drape fades in over 15 cm below the armpits.
+    """
     z_hem = marks.height(recipe.hem)
     z_collar, z_armpit = marks.shoulder_z, marks.shoulder_z - 0.10
     torso_ease = np.interp(vertices[:, 2], [z_hem, z_armpit, z_collar], [recipe.ease_hem_m, recipe.ease_chest_m, ease_m])
@@ -285,8 +294,15 @@ def _ease(recipe: GarmentRecipe, marks: _Landmarks, vertices: np.ndarray, faces:
             w = sleeve * _smoothstep(0.0, 0.03, armhole(vertices))
             ease = (1 - w) * ease + w * cuff
             sleeve_weight = np.maximum(sleeve_weight, w)
-    drape_weight = (1 - sleeve_weight) * _smoothstep(z_armpit, z_armpit - 0.15, vertices[:, 2])
-    drape = _Drape(body, z_hem, marks.shoulder_z, marks.height(SKIRT_TOP))
+    return ease, (1 - sleeve_weight) * _smoothstep(z_armpit, z_armpit - 0.15, vertices[:, 2])
+
+
+def _ease(recipe: GarmentRecipe, marks: _Landmarks, vertices: np.ndarray, faces: np.ndarray,
+          body: BodyModel, ease_m: float) -> np.ndarray:
+    """Move the cut surface off the body to its ease, drape the torso, smooth, and push out of the
+    body whatever smoothing pulled closer than ``ease_m``; hem and sleeve ends stay in their planes."""
+    ease, drape_weight = _ease_targets(recipe, marks, vertices, faces, ease_m)
+    drape = _Drape(body, marks.height(recipe.hem), marks.shoulder_z, marks.height(SKIRT_TOP))
     planes = _loops_on_planes(vertices, faces, _end_planes(recipe, marks))
     query = MeshQuery(body.rest_vertices, body.faces)
     out = vertices.copy()
@@ -332,10 +348,10 @@ def make_template(recipe: GarmentRecipe, body: BodyModel, ease_m: float) -> tupl
     return vertices.astype(np.float32), faces.astype(np.int64)
 
 
-def write_generated_bundle(recipe: GarmentRecipe, target: Path, body: BodyModel, build: Any) -> Path:
+def write_generated_bundle(recipe: GarmentRecipe, target: Path, body: BodyModel, build: GarmentBuildConfig) -> Path:
     """Make ``recipe``'s template, bind it and write the bundle (with preview) to ``target``.
 
-    ``build`` is the ``garment_build`` config section (contact threshold, ease, skinning size).
+    ``build`` is the ``garment_build`` config section: contact threshold, smallest ease, skinning size.
     """
     vertices, faces = make_template(recipe, body, build.ease_m)
     binding = bind_garment(vertices, body, build.contact_threshold_m, build.skin_weights_per_vertex)

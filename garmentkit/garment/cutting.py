@@ -42,7 +42,8 @@ def neck_field(centre: np.ndarray, half_width: float, front: float, back: float,
     return field
 
 
-def _edges(faces: np.ndarray) -> np.ndarray:
+def face_edges(faces: np.ndarray) -> np.ndarray:
+    """(3F, 2) directed edges of the triangles, as they run in each face."""
     return np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
 
 
@@ -50,7 +51,7 @@ def face_components(faces: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """Component label of each face among the faces in ``mask`` (-1 outside), joined by shared edges."""
     ids = np.flatnonzero(mask)
     sub = faces[ids]
-    edges = np.sort(_edges(sub), axis=1)
+    edges = np.sort(face_edges(sub), axis=1)
     owner = np.tile(np.arange(len(sub)), 3)
     order = np.lexsort((edges[:, 1], edges[:, 0]))
     edges, owner = edges[order], owner[order]
@@ -104,7 +105,7 @@ def _split(vertices: np.ndarray, faces: np.ndarray, values: np.ndarray, field: F
 
 
 def _mean_edge_length(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    edges = _edges(faces)
+    edges = face_edges(faces)
     length = np.linalg.norm(vertices[edges[:, 0]] - vertices[edges[:, 1]], axis=1)
     total = np.bincount(edges.ravel(), np.repeat(length, 2), minlength=len(vertices))
     count = np.bincount(edges.ravel(), minlength=len(vertices))
@@ -162,7 +163,7 @@ def compact(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.nda
 
 def boundary_loops(faces: np.ndarray) -> list[np.ndarray]:
     """Open boundaries as vertex loops, each ordered the way its edges run in the faces."""
-    half = {(int(a), int(b)) for a, b in _edges(faces)}
+    half = {(int(a), int(b)) for a, b in face_edges(faces)}
     following = {a: b for a, b in half if (b, a) not in half}
     loops = []
     while following:
@@ -188,7 +189,7 @@ def connected_side(vertices: np.ndarray, faces: np.ndarray, field: Field, seed: 
 def smooth(vertices: np.ndarray, faces: np.ndarray, iterations: int, lamb: float = 0.5, mu: float = -0.53) -> np.ndarray:
     """Taubin smoothing (little shrinkage); boundary vertices move only along their boundary, so a
     boundary lying in a plane stays in it."""
-    edges = np.sort(_edges(faces), axis=1)
+    edges = np.sort(face_edges(faces), axis=1)
     unique, count = np.unique(edges, axis=0, return_counts=True)
     on_boundary = np.zeros(len(vertices), bool)
     on_boundary[unique[count == 1].ravel()] = True
