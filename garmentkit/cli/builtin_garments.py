@@ -10,7 +10,7 @@ from garmentkit.config import load_config
 
 def make_builtin_garments(
     overrides: list[str] = typer.Argument(None, help=OVERRIDES_HELP),
-    out: Path = typer.Option(None, "--out", help="Folder to write the bundles into [default: the repository's garments/]."),
+    out: Path = typer.Option(None, "--out", help="Folder to write the bundles into (default: the repository's garments/)."),
     only: list[str] = typer.Option(None, "--only", help="Make only this garment (repeatable)."),
 ) -> None:
     """Cut, ease and bind the built-in garments (tshirt, longsleeve, sleeveless, dress) from the
