@@ -12,7 +12,7 @@ def warmup() -> None:
     from garmentkit.paths import cache_dir
 
     start = time.perf_counter()
-    typer.echo(f"garmentkit warmup: building the body model (cache: {cache_dir() / "anny"}) ...")
+    typer.echo(f"garmentkit warmup: building the body model (cache: {cache_dir() / 'anny'}) ...")
     body = load_body_model("anny")
     open3d()
     import cv2  # noqa: F401
