@@ -2,6 +2,7 @@
 # The typed schema (types, ranges, docs) is garmentkit/config_schema.py.
 defaults:
   - garmentkit_schema
+  - synth: default   # conf/synth/default.yaml (CPU-sized); synth=paper for the paper's scale
   - _self_
 
 # Which garment bundle the stages run on (see `garmentkit list-garments`). A plain name rather than

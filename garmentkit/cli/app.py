@@ -23,7 +23,7 @@ OVERRIDES_HELP = "Config overrides, key=value (see conf/config.yaml)."
 
 
 def _register_commands() -> None:
-    from garmentkit.cli import add_garment, builtin_garments, detect, garments, setup
+    from garmentkit.cli import add_garment, builtin_garments, detect, garments, setup, synthesize
     from garmentkit.plugins.manager import plugin_manager
 
     add_garment.register(app)
@@ -31,6 +31,7 @@ def _register_commands() -> None:
     detect.register(app)
     garments.register(app)
     setup.register(app)
+    synthesize.register(app)
     plugin_manager().hook.register_commands(cli=app)
 
 

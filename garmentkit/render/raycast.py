@@ -1,7 +1,9 @@
 """Orthographic ray-cast rendering with open3d: shaded images, masks, depth and visibility.
 
-Cameras look along a view direction in the canonical frame (Z up). A view is given by its yaw in
-degrees: 0 looks at the body's front (from -Y towards +Y), 90 at the body's left side.
+Cameras look along a view direction in the canonical frame (Z up). ``render`` takes a view by its
+yaw in degrees: 0 looks at the body's front (from -Y towards +Y), 90 at the body's left side.
+``weak_perspective_rays`` gives the pixel rays of a ``garmentkit.camera`` crop, and ``Scene`` casts
+any rays (visibility of points, masks), one BVH per mesh so queries can skip meshes.
 """
 
 from dataclasses import dataclass
@@ -41,14 +43,66 @@ def view_basis(yaw_deg: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return right, up, forward
 
 
+@dataclass
+class Hits:
+    """First hit of each ray: ``mesh_id`` and ``triangle_id`` are -1 and ``depth`` inf on a miss."""
+
+    depth: np.ndarray  # (N,) float32 distance along the ray
+    mesh_id: np.ndarray  # (N,) int64 index into the scene's meshes
+    triangle_id: np.ndarray  # (N,) int64
+    normals: np.ndarray  # (N, 3) float32 flat normal of the hit triangle
+
+
+class Scene:
+    """Meshes to ray cast, each in its own open3d BVH so a query may look at some of them only."""
+
+    def __init__(self, meshes: list[Mesh]) -> None:
+        o3d = open3d()
+        self.meshes = meshes
+        self._scenes = []
+        for mesh in meshes:
+            scene = o3d.t.geometry.RaycastingScene()
+            scene.add_triangles(o3d.core.Tensor(np.asarray(mesh.vertices, np.float32)),
+                                o3d.core.Tensor(np.asarray(mesh.faces, np.uint32)))
+            self._scenes.append(scene)
+
+    def cast(self, origins: np.ndarray, direction: np.ndarray, only: tuple[int, ...] | None = None) -> Hits:
+        """Cast rays from ``origins`` (N, 3) along ``direction`` ((3,) or (N, 3)) into the meshes
+        ``only`` (all by default)."""
+        o3d = open3d()
+        directions = np.broadcast_to(np.asarray(direction, np.float32), origins.shape)
+        rays = o3d.core.Tensor(np.concatenate([origins, directions], axis=-1).astype(np.float32))
+        count = len(origins)
+        hits = Hits(np.full(count, np.inf, np.float32), np.full(count, -1, np.int64),
+                    np.full(count, -1, np.int64), np.zeros((count, 3), np.float32))
+        for i in range(len(self.meshes)) if only is None else only:
+            hit = self._scenes[i].cast_rays(rays)
+            depth = hit["t_hit"].numpy()
+            closer = depth < hits.depth
+            hits.depth[closer] = depth[closer]
+            hits.mesh_id[closer] = i
+            hits.triangle_id[closer] = hit["primitive_ids"].numpy()[closer]
+            hits.normals[closer] = hit["primitive_normals"].numpy()[closer]
+        return hits
+
+
+def shade(hits: Hits, forward: np.ndarray, colors: list[tuple[float, float, float]], size: int,
+          background: tuple[int, int, int]) -> np.ndarray:
+    """(size, size, 3) uint8 RGB Lambert shading of a ``size`` x ``size`` grid of hits."""
+    light = -forward + np.array([0.3, 0.0, 0.6])
+    light /= np.linalg.norm(light)
+    brightness = 0.35 + 0.65 * np.abs(hits.normals @ light)
+    image = np.empty((size * size, 3), dtype=np.float32)
+    image[:] = np.array(background, np.float32) / 255
+    for i, color in enumerate(colors):
+        sel = hits.mesh_id == i
+        image[sel] = brightness[sel, None] * np.asarray(color, np.float32)
+    return (image.clip(0, 1) * 255).astype(np.uint8).reshape(size, size, 3)
+
+
 def render(meshes: list[Mesh], yaw_deg: float = 0.0, size: int = 512, margin: float = 0.08,
            background: tuple[int, int, int] = (255, 255, 255)) -> Render:
     """Render ``meshes`` orthographically, framed to fit them all, with Lambert shading."""
-    o3d = open3d()
-    scene = o3d.t.geometry.RaycastingScene()
-    for mesh in meshes:
-        scene.add_triangles(o3d.core.Tensor(np.asarray(mesh.vertices, np.float32)),
-                            o3d.core.Tensor(np.asarray(mesh.faces, np.uint32)))
     right, up, forward = view_basis(yaw_deg)
     points = np.concatenate([m.vertices for m in meshes])
     u, v = points @ right, points @ up
@@ -59,27 +113,27 @@ def render(meshes: list[Mesh], yaw_deg: float = 0.0, size: int = 512, margin: fl
     gu, gv = np.meshgrid(grid + centre[0], -grid + centre[1])
     depth_start = points @ forward
     origins = (gu[..., None] * right + gv[..., None] * up + (depth_start.min() - 1.0) * forward)
-    rays = np.concatenate([origins, np.broadcast_to(forward, origins.shape)], axis=-1).astype(np.float32)
-    hit = scene.cast_rays(o3d.core.Tensor(rays))
-    mesh_id = hit["geometry_ids"].numpy().astype(np.int64)
-    miss = mesh_id == scene.INVALID_ID
-    mesh_id[miss] = -1
-    triangle_id = hit["primitive_ids"].numpy().astype(np.int64)
-    triangle_id[miss] = -1
-    depth = hit["t_hit"].numpy().astype(np.float32)
-    normals = hit["primitive_normals"].numpy()
-    light = -forward + np.array([0.3, 0.0, 0.6]) @ np.eye(3)
-    light /= np.linalg.norm(light)
-    shade = 0.35 + 0.65 * np.abs(normals @ light)
-    image = np.empty((size, size, 3), dtype=np.float32)
-    image[:] = np.array(background, np.float32) / 255
-    for i, mesh in enumerate(meshes):
-        sel = mesh_id == i
-        image[sel] = shade[sel, None] * np.asarray(mesh.color, np.float32)
+    hits = Scene(meshes).cast(origins.reshape(-1, 3).astype(np.float32), forward)
     return Render(
-        image=(image.clip(0, 1) * 255).astype(np.uint8), depth=depth, mesh_id=mesh_id,
-        triangle_id=triangle_id, pixels_per_metre=float(scale), origin=centre,
+        image=shade(hits, forward, [m.color for m in meshes], size, background),
+        depth=hits.depth.reshape(size, size), mesh_id=hits.mesh_id.reshape(size, size),
+        triangle_id=hits.triangle_id.reshape(size, size), pixels_per_metre=float(scale), origin=centre,
     )
+
+
+def weak_perspective_rays(rotation: np.ndarray, scale: float, translation: np.ndarray, size: int,
+                          distance: float = 10.0) -> tuple[np.ndarray, np.ndarray]:
+    """Rays through the pixel centres of a ``size`` x ``size`` crop seen by a weak-perspective camera
+    (``garmentkit.camera``: ``uv = scale * (rotation @ X)[:2] + translation``, uv in [-1, 1]).
+
+    Returns origins (size * size, 3), ``distance`` in front of the image plane through the canonical
+    origin, row-major from the top-left pixel, and the view direction (3,).
+    """
+    rotation = np.asarray(rotation, np.float64)
+    uv = (np.arange(size) + 0.5) * (2.0 / size) - 1.0
+    gx, gy = np.meshgrid((uv - translation[0]) / scale, (uv - translation[1]) / scale)
+    camera_points = np.stack([gx.ravel(), gy.ravel(), np.full(gx.size, -distance)], axis=1)
+    return (camera_points @ rotation).astype(np.float32), rotation[2].astype(np.float32)
 
 
 def project(points: np.ndarray, frame: Render, yaw_deg: float) -> np.ndarray:
