@@ -36,6 +36,7 @@ KIND_CLASSES = {"top": ["upper_clothes"], "dress": ["upper_clothes", "dress"], "
 #: How parts are described: body region of each body part.
 _REGIONS = {"head": "head", "neck": "upper body", "torso": "upper body", "pelvis": "hips"}
 _REGION_ORDER = ("head", "upper body", "hips", "legs", "hands", "feet")
+MAIN_REGION_SHARE = 0.35  # a region is named when this share of the part lies over it
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
 
 
@@ -84,27 +85,25 @@ def describe_region(points: np.ndarray, body: BodyModel, query: MeshQuery) -> st
     regions = ["hips" if PART_NAMES[p] == "torso" and z < waist_z else _region_of(PART_NAMES[p])
                for p, z in zip(body.vertex_parts[corner], points[:, 2])]
     share = {r: regions.count(r) / len(regions) for r in set(regions)}
-    main = [r for r in _REGION_ORDER if share.get(r, 0.0) >= 0.2] or [max(share, key=share.get)]
+    main = [r for r in _REGION_ORDER if share.get(r, 0.0) >= MAIN_REGION_SHARE] or [max(share, key=share.get)]
     return " and ".join(main)
 
 
-def validate_name(name: str) -> Path:
-    """The bundle folder for ``name`` inside the user's garments folder; refuse escaping names."""
+def bundle_target(name: str, force: bool) -> Path:
+    """The bundle folder for ``name`` in the user's garments folder. Refuses names that would
+    escape it, names a built-in or plugin garment has, and an existing garment without ``force``."""
     root = user_garments_dir().resolve()
-    target = (root / name).resolve()
-    if not _NAME.match(name) or target.parent != root:
+    if not _NAME.match(name) or (root / name).resolve().parent != root:
         raise InputError(f"garment name '{name}' is not allowed: use letters, digits, '_', '-' or '.' "
                          f"(it names a folder in {root})")
-    return root / name
-
-
-def check_free(name: str, target: Path, force: bool) -> None:
-    """Refuse a name a built-in or plugin garment has, or an existing one without ``force``."""
+    target = root / name
     entry = garment_entries().get(name)
-    if entry is not None and entry.path.resolve().parent != target.parent.resolve():
-        raise InputError(f"garment name '{name}' is taken by the {entry.plugin} garment at {entry.path}; choose another --name")
+    if entry is not None and entry.path.resolve().parent != root:
+        raise InputError(f"garment name '{name}' is already used by {entry.path} (registered by {entry.plugin}); "
+                         "choose another --name")
     if target.exists() and not force:
-        raise InputError(f"garment '{name}' already exists in {target.parent}; pass --force to replace it or choose another --name")
+        raise InputError(f"garment '{name}' already exists in {root}; pass --force to replace it or choose another --name")
+    return target
 
 
 def default_name(path: Path, part: int | None) -> str:
@@ -163,7 +162,7 @@ def _check_options(options: ImportOptions) -> None:
     if options.units != "auto" and options.units not in UNITS:
         raise InputError(f"--units '{options.units}' is not one of auto, {', '.join(UNITS)}")
     if options.name is not None:
-        validate_name(options.name)
+        bundle_target(options.name, options.force)  # refuse a bad name before the heavy work
 
 
 def _placement(mesh: ObjMesh, body: BodyModel, query: MeshQuery, options: ImportOptions, cfg: DictConfig) -> Placement:
@@ -175,8 +174,8 @@ def _placement(mesh: ObjMesh, body: BodyModel, query: MeshQuery, options: Import
                          "garment-sized; pass --units")
     _check_residual(placement.residual_m, cfg)
     if not placement.wraps:
-        raise InputError(f"the garment does not go around the body under any reading of its units and up axis "
-                         f"(best: {placement.units}, {placement.up_axis.upper()} up, it lies on one side of the body): "
+        raise InputError(f"the garment is not on the body: under no reading of its units and up axis does it go "
+                         f"around the body (best: {placement.units}, {placement.up_axis.upper()} up, on one side of it); "
                          "model it on a body standing at the origin in the A-pose, or pass --units")
     return placement
 
@@ -202,8 +201,7 @@ def import_garment(path: Path, options: ImportOptions, cfg: DictConfig, body: Bo
     parts = split_parts(mesh, placement.transform.apply(mesh.vertices), body, query, notes)
     index = choose_part(parts, options.part, path)
     name = options.name or default_name(path, index)
-    target = validate_name(name)
-    check_free(name, target, options.force)
+    target = bundle_target(name, options.force)
 
     chosen = parts[index or 0].vertices
     keep = np.isin(mesh.faces, chosen).all(axis=1)
