@@ -223,7 +223,7 @@ def test_large_mesh_is_decimated_and_vertex_limit_holds(cli, home, tmp_path):
     path = single_part(tmp_path, "female_sportsuit01", 0)
     result = cli("add-garment", path, "--name", "coarse", "add_garment.target_faces=600")
     assert result.exit_code == 0, repr(result.exception)
-    assert "decimated 1724 triangles to about 600" in result.output
+    assert "decimated 1724 triangles to 600 (add_garment.target_faces=600)" in result.output
     assert len(load_bundle(home / "garments" / "coarse").faces) <= 620
     refused = cli("add-garment", path, "--name", "toobig", "add_garment.max_vertices=500")
     assert isinstance(refused.exception, InputError) and "max_vertices=500" in str(refused.exception)

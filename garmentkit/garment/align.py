@@ -19,6 +19,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
 from garmentkit.body.model import BodyModel
+from garmentkit.garment.cutting import face_edges
 from garmentkit.geometry import MeshQuery
 
 #: File axes -> canonical axes (Z up, facing -Y): Y-up files face +Z.
@@ -174,8 +175,7 @@ def place(points: np.ndarray, body: BodyModel, query: MeshQuery, units: str | No
 
 def _edge_laplacian(faces: np.ndarray, count: int) -> sp.csr_matrix:
     """Graph Laplacian (degree - adjacency) of the mesh edges."""
-    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    edges = np.unique(np.sort(edges, axis=1), axis=0)
+    edges = np.unique(np.sort(face_edges(faces), axis=1), axis=0)
     adjacency = sp.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(count, count))
     adjacency = (adjacency + adjacency.T).tocsr()
     return sp.diags(np.asarray(adjacency.sum(axis=1)).ravel()) - adjacency

@@ -4,10 +4,16 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
+from garmentkit.garment.cutting import face_edges
+
 
 def boundary_loops(faces: np.ndarray, vertex_count: int) -> list[np.ndarray]:
-    """Vertex ids of each boundary loop (edges used by one triangle only), joined by shared vertices."""
-    edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    """Vertex ids of each boundary loop (edges used by one triangle only), joined by shared vertices.
+
+    Unlike ``cutting.boundary_loops`` (ordered loops of a generated, consistently wound mesh) this
+    takes any user mesh: mixed winding and boundaries that touch at a vertex.
+    """
+    edges = np.sort(face_edges(faces), axis=1)
     unique, count = np.unique(edges, axis=0, return_counts=True)
     border = unique[count == 1]
     if len(border) == 0:

@@ -13,30 +13,22 @@ from pathlib import Path
 
 import numpy as np
 from omegaconf import DictConfig
-from scipy.spatial import cKDTree
 
-from garmentkit.body.model import PART_NAMES, BodyModel
+from garmentkit.body.model import BodyModel
 from garmentkit.errors import InputError
 from garmentkit.garment.align import SCALE_SLACK, UNITS, Placement, fit_similarity, fit_to_body, median_distance, place
 from garmentkit.garment.bundle import KINDS, PREVIEW_FILE, GarmentBundle, GarmentSpec, load_bundle, write_bundle
 from garmentkit.garment.derive import bind_garment, infer_kind
 from garmentkit.garment.hems import free_hems
-from garmentkit.garment.obj_input import ObjMesh, compact, components, decimate, read_obj
+from garmentkit.garment.obj_input import ObjMesh, decimate, read_obj, submesh
+from garmentkit.garment.parts import choose_part, split_parts
 from garmentkit.garment.preview import preview_image, write_preview
 from garmentkit.geometry import MeshQuery
 from garmentkit.paths import user_garments_dir
 from garmentkit.plugins.registry import garment_entries
 
-#: A component with at least this share of the vertices is a garment of its own (a part); smaller
-#: ones (pockets, collars) join the nearest part, and those under ``DROP_SHARE`` (buttons) are dropped.
-PART_SHARE = 0.10
-DROP_SHARE = 0.01
 #: Segmentation classes of each kind the user may name with ``--kind`` ("other": inferred).
 KIND_CLASSES = {"top": ["upper_clothes"], "dress": ["upper_clothes", "dress"], "skirt": ["skirt"], "pants": ["pants"]}
-#: How parts are described: body region of each body part.
-_REGIONS = {"head": "head", "neck": "upper body", "torso": "upper body", "pelvis": "hips"}
-_REGION_ORDER = ("head", "upper body", "hips", "legs", "hands", "feet")
-MAIN_REGION_SHARE = 0.35  # a region is named when this share of the part lies over it
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
 
 
@@ -52,41 +44,12 @@ class ImportOptions:
 
 
 @dataclass
-class Part:
-    """One garment in the OBJ: its vertex ids (file order) and the body region it covers."""
-
-    vertices: np.ndarray
-    region: str
-    height: float
-
-
-@dataclass
 class ImportResult:
     """The written bundle, its preview and what the user should be told."""
 
     bundle: GarmentBundle
     preview: Path
     notes: list[str] = field(default_factory=list)
-
-
-def _region_of(part: str) -> str:
-    base = part.rsplit("_", 1)[0] if part.endswith(("_l", "_r")) else part
-    return _REGIONS.get(base, {"shoulder": "upper body", "upperarm": "upper body", "forearm": "upper body",
-                               "hand": "hands", "thigh": "legs", "calf": "legs", "foot": "feet"}.get(base, base))
-
-
-def describe_region(points: np.ndarray, body: BodyModel, query: MeshQuery) -> str:
-    """Body regions (e.g. "upper body", "hips and legs") covered by canonical-frame ``points``;
-    the torso below the midpoint of hips and shoulders counts as hips."""
-    near = query.closest(points.astype(np.float32))
-    corner = body.faces[near.faces, near.barycentric.argmax(axis=1)]
-    keypoints = dict(zip(body.keypoint_names, body.rest_keypoints))
-    waist_z = (keypoints["left_hip"][2] + keypoints["left_shoulder"][2]) / 2
-    regions = ["hips" if PART_NAMES[p] == "torso" and z < waist_z else _region_of(PART_NAMES[p])
-               for p, z in zip(body.vertex_parts[corner], points[:, 2])]
-    share = {r: regions.count(r) / len(regions) for r in set(regions)}
-    main = [r for r in _REGION_ORDER if share.get(r, 0.0) >= MAIN_REGION_SHARE] or [max(share, key=share.get)]
-    return " and ".join(main)
 
 
 def bundle_target(name: str, force: bool) -> Path:
@@ -110,50 +73,6 @@ def default_name(path: Path, part: int | None) -> str:
     """File stem made safe as a folder name (plus ``_partK`` for one part of an outfit)."""
     stem = re.sub(r"[^A-Za-z0-9_-]+", "_", path.stem).strip("_-").lower() or "garment"
     return f"{stem}_part{part}" if part is not None else stem
-
-
-def split_parts(mesh: ObjMesh, placed: np.ndarray, body: BodyModel, query: MeshQuery, notes: list[str]) -> list[Part]:
-    """Garment-sized components as parts; mid-sized ones joined to the nearest part, tiny ones dropped."""
-    pieces = components(mesh)
-    sizes = np.array([len(p) for p in pieces])
-    is_part = sizes >= PART_SHARE * len(mesh.vertices)
-    is_part[np.argmax(sizes)] = True
-    tiny = ~is_part & (sizes < DROP_SHARE * len(mesh.vertices))
-    if tiny.any():
-        notes.append(f"dropped {tiny.sum()} tiny piece(s) ({sizes[tiny].sum()} vertices, each under {DROP_SHARE:.0%} of the mesh)")
-    groups = [[p] for p, big in zip(pieces, is_part) if big]
-    trees = [cKDTree(placed[g[0]]) for g in groups]
-    small = [p for p, big, drop in zip(pieces, is_part, tiny) if not big and not drop]
-    for piece in small:
-        nearest = int(np.argmin([tree.query(placed[piece])[0].min() for tree in trees]))
-        groups[nearest].append(piece)
-    if small:
-        notes.append(f"joined {len(small)} small piece(s) to the nearest garment part")
-    parts = []
-    for group in groups:
-        ids = np.sort(np.concatenate(group))
-        parts.append(Part(ids, describe_region(placed[ids], body, query), float(placed[ids, 2].mean())))
-    return parts
-
-
-def _parts_list(parts: list[Part]) -> str:
-    return "; ".join(f"{i}: {len(p.vertices)} vertices, {p.region}" for i, p in enumerate(parts))
-
-
-def choose_part(parts: list[Part], part: str | None, path: Path) -> int | None:
-    """Index of the part to import: ``part`` is an index, "top" or "bottom"; None for a one-part OBJ."""
-    if part is None:
-        if len(parts) == 1:
-            return None
-        raise InputError(f"{path} holds {len(parts)} garments ({_parts_list(parts)}); pass --part K to pick one")
-    heights = [p.height for p in parts]
-    named = {"top": int(np.argmax(heights)), "bottom": int(np.argmin(heights))}
-    if part in named and len(parts) > 1:
-        return named[part]
-    if part.isdigit() and int(part) < len(parts):
-        return int(part)
-    raise InputError(f"--part '{part}' does not name a part of {path} ({_parts_list(parts)}); "
-                     "use an index, 'top' or 'bottom'")
 
 
 def _check_options(options: ImportOptions) -> None:
@@ -204,11 +123,10 @@ def import_garment(path: Path, options: ImportOptions, cfg: DictConfig, body: Bo
     target = bundle_target(name, options.force)
 
     chosen = parts[index or 0].vertices
-    keep = np.isin(mesh.faces, chosen).all(axis=1)
-    garment = compact(mesh.vertices, mesh.faces[keep])
+    garment = submesh(mesh.vertices, mesh.faces[np.isin(mesh.faces, chosen).all(axis=1)])
     if len(garment.faces) > limits.target_faces:
-        notes.append(f"decimated {len(garment.faces)} triangles to about {limits.target_faces} (add_garment.target_faces)")
-        garment = decimate(garment, limits.target_faces)
+        dense, garment = len(garment.faces), decimate(garment, limits.target_faces)
+        notes.append(f"decimated {dense} triangles to {len(garment.faces)} (add_garment.target_faces={limits.target_faces})")
     if len(garment.vertices) > limits.max_vertices:
         raise InputError(f"the garment has {len(garment.vertices)} vertices after decimation, more than "
                          f"add_garment.max_vertices={limits.max_vertices}")

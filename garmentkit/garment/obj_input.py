@@ -15,6 +15,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from garmentkit.errors import InputError
+from garmentkit.garment.cutting import face_edges
 from garmentkit.o3d import open3d
 
 _INDEX_SUFFIX = re.compile(rb"/\S*")  # "12/5/7" -> "12": keep the position index only
@@ -121,10 +122,10 @@ def clean_mesh(mesh: ObjMesh, path: Path) -> ObjMesh:
     faces = faces[area > 0]
     if len(faces) == 0:
         raise InputError(f"{path}: the mesh has no faces with area")
-    return compact(positions, faces)
+    return submesh(positions, faces)
 
 
-def compact(vertices: np.ndarray, faces: np.ndarray) -> ObjMesh:
+def submesh(vertices: np.ndarray, faces: np.ndarray) -> ObjMesh:
     """Keep only the vertices ``faces`` use, in their original order, and re-index."""
     used = np.unique(faces)
     remap = np.full(len(vertices), -1, dtype=np.int64)
@@ -134,7 +135,7 @@ def compact(vertices: np.ndarray, faces: np.ndarray) -> ObjMesh:
 
 def components(mesh: ObjMesh) -> list[np.ndarray]:
     """Vertex ids of each edge-connected component, ordered by their first vertex in the file."""
-    edges = np.concatenate([mesh.faces[:, [0, 1]], mesh.faces[:, [1, 2]], mesh.faces[:, [2, 0]]])
+    edges = face_edges(mesh.faces)
     n = len(mesh.vertices)
     graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
     _, labels = connected_components(graph, directed=False)
