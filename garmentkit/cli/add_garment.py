@@ -19,13 +19,12 @@ def add_garment(
 ) -> None:
     """Add a garment from an OBJ: detect units and up axis, fit it to the canonical body, derive
     contacts and classes, and write a bundle to the user's garments folder."""
-    from garmentkit.body.model import load_body_model
     from garmentkit.garment.importer import ImportOptions, import_garment
     from garmentkit.garment.summary import summarize
 
     cfg = load_config(overrides or [])
     options = ImportOptions(name=name, kind=kind, units=units, part=part, force=force)
-    result = import_garment(obj, options, cfg, load_body_model(cfg.body.model))
+    result = import_garment(obj, options, cfg)
     for note in result.notes:
         typer.echo(f"note        {note}")
     typer.echo(summarize(result.bundle))

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig
 
-from garmentkit.body.model import BodyModel
+from garmentkit.body.model import BodyModel, load_body_model
 from garmentkit.errors import InputError
 from garmentkit.garment.align import SCALE_SLACK, UNITS, Placement, fit_similarity, fit_to_body, median_distance, place
 from garmentkit.garment.bundle import KINDS, PREVIEW_FILE, GarmentBundle, GarmentSpec, load_bundle, write_bundle
@@ -107,12 +107,14 @@ def _check_residual(residual: float, cfg: DictConfig) -> None:
                          "at the origin in the A-pose")
 
 
-def import_garment(path: Path, options: ImportOptions, cfg: DictConfig, body: BodyModel) -> ImportResult:
-    """Read, place, fit, bind and write the garment in ``path``; any problem is an ``InputError``."""
+def import_garment(path: Path, options: ImportOptions, cfg: DictConfig) -> ImportResult:
+    """Read, place, fit, bind and write the garment in ``path``; any problem is an ``InputError``.
+    The OBJ is read and checked before the body model is loaded, so bad input fails at once."""
     path = Path(path)
     _check_options(options)
     limits, notes = cfg.add_garment, []
     mesh = read_obj(path, limits.max_faces)
+    body = load_body_model(cfg.body.model)
     query = MeshQuery(body.rest_vertices, body.faces)
     placement = _placement(mesh, body, query, options, cfg)
     notes.append(f"read {path.name}: {len(mesh.vertices)} vertices, {len(mesh.faces)} triangles; "
