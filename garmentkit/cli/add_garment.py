@@ -11,8 +11,8 @@ from garmentkit.config import load_config
 def add_garment(
     obj: Path = typer.Argument(..., help="The garment mesh (.obj, triangles, quads or n-gons), modelled on a body in the A-pose."),
     overrides: list[str] = typer.Argument(None, help=OVERRIDES_HELP),
-    name: str = typer.Option(None, "--name", help="Garment name [default: the file name]."),
-    kind: str = typer.Option(None, "--kind", help="top, dress, skirt, pants or other [default: inferred from the body parts it covers]."),
+    name: str = typer.Option(None, "--name", help="Garment name (default: the file name, plus _partK for one part of an outfit)."),
+    kind: str = typer.Option(None, "--kind", help="top, dress, skirt, pants or other (default: inferred from the body parts it covers)."),
     units: str = typer.Option("auto", "--units", help="Units of the file: auto, m, dm, cm or mm."),
     part: str = typer.Option(None, "--part", help="Which garment of a multi-garment OBJ: an index from the listed parts, 'top' or 'bottom'."),
     force: bool = typer.Option(False, "--force", help="Replace an added garment of the same name."),
