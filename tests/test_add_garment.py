@@ -241,6 +241,23 @@ def test_tiny_pieces_are_dropped_with_a_note(cli, home, tmp_path):
     assert load_bundle(home / "garments" / "buttoned").output_size == 911
 
 
+@pytest.mark.slow
+def test_small_pieces_join_the_nearest_part(cli, home, tmp_path):
+    path = single_part(tmp_path, "female_sportsuit01", 0)
+    u, v = np.meshgrid(np.linspace(0.0, 0.5, 6), np.linspace(0.0, 0.5, 6))
+    patch = np.stack([0.6 + u.ravel(), 4.0 + v.ravel(), np.full(36, 1.3)], axis=1)  # a pocket on the chest (dm, Y up)
+    cells = (np.arange(5)[:, None] * 6 + np.arange(5)).ravel()
+    faces = np.concatenate([np.stack([cells, cells + 1, cells + 7], 1), np.stack([cells, cells + 7, cells + 6], 1)])
+    with path.open("a") as handle:
+        handle.write("".join(f"v {x} {y} {z}\n" for x, y, z in patch))
+        handle.write("".join(f"f {a - 36} {b - 36} {c - 36}\n" for a, b, c in faces))
+    result = cli("add-garment", path, "--name", "pocketed", "--part", "top")
+    assert result.exit_code == 0, repr(result.exception)
+    assert "joined 1 small piece(s) to the nearest garment part" in result.output
+    bundle = load_bundle(home / "garments" / "pocketed")
+    assert bundle.output_size == 911 + 36 and bundle.spec.source["part"] is None
+
+
 def test_obj_reader_triangulates_and_cleans(tmp_path):
     text = """# quad, pentagon with v/vt/vn, a triangle with negative indices, a repeated and a degenerate face
 v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\nv 1 0 0\nvt 0 0\nvn 0 0 1

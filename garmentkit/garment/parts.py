@@ -78,14 +78,15 @@ def _parts_list(parts: list[Part]) -> str:
 
 
 def choose_part(parts: list[Part], part: str | None, path: Path) -> int | None:
-    """Index of the part to import: ``part`` is an index, "top" or "bottom"; None for a one-part OBJ."""
+    """Index of the part to import: ``part`` is an index, "top" or "bottom" (highest or lowest);
+    None when the OBJ holds one garment."""
+    if len(parts) == 1 and part in (None, "0", "top", "bottom"):
+        return None
     if part is None:
-        if len(parts) == 1:
-            return None
         raise InputError(f"{path} holds {len(parts)} garments ({_parts_list(parts)}); pass --part K to pick one")
     heights = [p.height for p in parts]
     named = {"top": int(np.argmax(heights)), "bottom": int(np.argmin(heights))}
-    if part in named and len(parts) > 1:
+    if part in named:
         return named[part]
     if part.isdigit() and int(part) < len(parts):
         return int(part)
