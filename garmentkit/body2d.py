@@ -10,6 +10,7 @@ scaled by their visibility; left and right limbs are separate channels) and a la
 the person mask. Values in [0, 1], shape (len(LIMBS) + 1, R, R).
 """
 
+import functools
 from dataclasses import dataclass
 
 import cv2
@@ -55,10 +56,31 @@ class Body2D:
             raise ValueError(f"Body2D needs ({len(KEYPOINT_NAMES)}, 2) keypoints and ({len(KEYPOINT_NAMES)},) visibility")
 
 
+@functools.cache
+def _calibration(body_keypoint_names: tuple[str, ...]) -> np.ndarray:
+    """(K, K_body) affine weights of ``garmentkit.keypoint_calibration`` over the given names."""
+    from garmentkit.keypoint_calibration import WEIGHTS
+
+    names = list(body_keypoint_names)
+    missing = sorted({n for row in WEIGHTS.values() for n in row} - set(names))
+    if missing:
+        raise ValueError(f"the keypoint calibration needs body keypoints {missing}")
+    weights = np.zeros((len(KEYPOINT_NAMES), len(names)), np.float32)
+    for k, name in enumerate(KEYPOINT_NAMES):
+        for other, w in WEIGHTS[name].items():
+            weights[k, names.index(other)] = w
+    return weights
+
+
 def body_keypoints_3d(body_keypoints: np.ndarray, body_keypoint_names: list[str]) -> np.ndarray:
-    """Select ``KEYPOINT_NAMES`` from a body model's keypoints (..., K_body, 3)."""
-    index = [list(body_keypoint_names).index(name) for name in KEYPOINT_NAMES]
-    return body_keypoints[..., index, :]
+    """``KEYPOINT_NAMES`` from a body model's keypoints (..., K_body, D) (numpy, or torch), in the
+    detector's convention: each is a fixed affine combination of body keypoints (calibrated by
+    ``scripts/calibrate_keypoints.py``: MediaPipe's hips, shoulders, ankles... sit off anny's
+    regressor). Affine, so it commutes with the weak-perspective camera (2D input works too)."""
+    weights = _calibration(tuple(body_keypoint_names))
+    if isinstance(body_keypoints, np.ndarray):
+        return (weights @ body_keypoints).astype(body_keypoints.dtype)
+    return body_keypoints.new_tensor(weights) @ body_keypoints
 
 
 def encode(body: Body2D, resolution: int, line_width: float | None = None) -> np.ndarray:

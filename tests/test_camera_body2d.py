@@ -65,9 +65,11 @@ def test_encode_drops_invisible_limbs_and_is_resolution_independent():
     assert small.shape[1:] == (32, 32) and large.shape[1:] == (128, 128)
 
 
-def test_keypoint_selection_from_body_model_order():
-    names = list(reversed(body2d.KEYPOINT_NAMES)) + ["extra"]
-    values = np.arange(len(names) * 3, dtype=np.float32).reshape(len(names), 3)
+def test_body_keypoints_follow_names_not_order():
+    names = list(reversed(body2d.KEYPOINT_NAMES)) + ["left_small_toe", "right_small_toe", "extra"]
+    values = np.random.default_rng(0).normal(size=(len(names), 3)).astype(np.float32)
     picked = body2d.body_keypoints_3d(values, names)
-    assert np.array_equal(picked[0], values[names.index("nose")])
+    order = np.random.default_rng(1).permutation(len(names))
+    again = body2d.body_keypoints_3d(values[order], [names[i] for i in order])
     assert picked.shape == (len(body2d.KEYPOINT_NAMES), 3)
+    assert np.allclose(picked, again, atol=1e-5)

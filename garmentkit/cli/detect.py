@@ -32,10 +32,9 @@ def detect(
     write a diagnostic PNG and a JSON of keypoints, crop transform, people count, mask areas, timings."""
     from garmentkit.atomic import write_text_atomic
     from garmentkit.frontend.detect import Frontend
-    from garmentkit.frontend.diagnostic import diagnostic_image
+    from garmentkit.frontend.diagnostic import diagnostic_image, write_png
     from garmentkit.frontend.image_io import load_image, load_mask
     from garmentkit.garment.bundle import load_garment
-    from garmentkit.garment.preview import write_preview
 
     cfg = load_config(overrides or [])
     user_box = _parse_box(box) if box is not None else None
@@ -48,7 +47,7 @@ def detect(
 
     folder = out or Path(cfg.output_dir) / "detect"
     png, report = folder / f"{image.stem}.detect.png", folder / f"{image.stem}.detect.json"
-    write_preview(png, diagnostic_image(rgb, result, image.name))
+    write_png(png, diagnostic_image(rgb, result, image.name))
     summary = result.summary() | {"image": str(image), "garment": cfg.garment,
                                   "boundary": [[round(float(x), 1), round(float(y), 1)] for x, y in result.boundary]}
     write_text_atomic(report, json.dumps(summary, indent=1) + "\n")

@@ -68,6 +68,7 @@ def clusters(samples: np.ndarray, k: int, min_share: float = 0.1) -> list[Gaussi
     found = []
     for c in range(k):
         members = samples[labels == c]
-        if len(members) >= max(10, min_share * len(samples)):
-            found.append(fit(members, trim=3.0))
+        model = fit(members, trim=3.0) if len(members) >= max(10, min_share * len(samples)) else None
+        if model is not None:
+            found.append(model)
     return found

@@ -13,18 +13,14 @@ from typing import Any
 import cv2
 import numpy as np
 
-from garmentkit.body2d import KEYPOINT_NAMES, KP, Body2D
+from garmentkit.body2d import KEYPOINT_NAMES, Body2D
 from garmentkit.errors import InputError
 from garmentkit.frontend.clothing import ClothingSegmenter, boundary_points
 from garmentkit.frontend.crop import CropTransform, square_around, transfer
 from garmentkit.frontend.detector import Detector
-from garmentkit.frontend.passes import PosePass, run_pass
+from garmentkit.frontend.passes import PosePass, run_pass, same_person
 from garmentkit.frontend.people import find_people
 
-_TORSO = [KP[n] for n in ("left_shoulder", "right_shoulder", "left_hip", "right_hip")]
-#: A second-pass result whose torso moved more than this fraction of the person's size is
-#: somebody else (group photos) and is ignored.
-MAX_TORSO_SHIFT = 0.25
 
 
 @dataclass
@@ -83,13 +79,6 @@ class DetectionResult:
         }
 
 
-def _torso_agrees(a: PosePass, b: PosePass) -> bool:
-    x0, y0, x1, y1 = a.extent()
-    size = max(x1 - x0, y1 - y0, 1.0)
-    shift = np.linalg.norm(a.keypoints[_TORSO] - b.keypoints[_TORSO], axis=1).mean()
-    return bool(shift < MAX_TORSO_SHIFT * size)
-
-
 def _shrink(values: np.ndarray, size: int) -> np.ndarray:
     return cv2.resize(values.astype(np.float32), (size, size), interpolation=cv2.INTER_AREA) > 0.5
 
@@ -142,7 +131,7 @@ class Frontend:
         final, which, scores = first, "first", {"first": first.score}
         if self.settings.second_pass:
             second = run_pass(self.detector, image, square_around(first.extent(), self.settings.pass_padding, self.settings.work_resolution))
-            if second is not None and _torso_agrees(first, second):
+            if second is not None and same_person(first, second):  # else it locked onto somebody else
                 scores["second"] = second.score
                 if second.score > first.score:
                     final, which = second, "second"

@@ -5,6 +5,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from garmentkit.body2d import KP
 from garmentkit.frontend.crop import CropTransform
 from garmentkit.frontend.detector import Detector
 
@@ -49,6 +50,19 @@ class PosePass:
             points.append(self.crop.to_image(corners))
         points = np.concatenate(points)
         return (float(points[:, 0].min()), float(points[:, 1].min()), float(points[:, 0].max()), float(points[:, 1].max()))
+
+
+#: Two detections whose torsos lie within this fraction of the person's size are the same person.
+SAME_PERSON = 0.25
+_TORSO = [KP[n] for n in ("left_shoulder", "right_shoulder", "left_hip", "right_hip")]
+
+
+def same_person(a: PosePass, b: PosePass) -> bool:
+    """Whether two detections are of the same person (their torso keypoints agree)."""
+    x0, y0, x1, y1 = a.extent()
+    size = max(x1 - x0, y1 - y0, 1.0)
+    shift = np.linalg.norm(a.keypoints[_TORSO] - b.keypoints[_TORSO], axis=1).mean()
+    return bool(shift < SAME_PERSON * size)
 
 
 def run_pass(detector: Detector, image: np.ndarray, crop: CropTransform) -> PosePass | None:

@@ -7,7 +7,7 @@ import numpy as np
 from garmentkit.body2d import KP
 from garmentkit.frontend.crop import CropTransform, square_around, whole_image
 from garmentkit.frontend.detector import Detector, PersonHint
-from garmentkit.frontend.passes import PosePass, run_pass
+from garmentkit.frontend.passes import PosePass, run_pass, same_person
 
 _HEAD = [KP[n] for n in ("nose", "left_eye", "right_eye", "left_ear", "right_ear")]
 
@@ -81,10 +81,11 @@ def find_people(detector: Detector, image: np.ndarray, resolution: int, padding:
             if found is not None and _head_in(found, hint.head):
                 break
         if found is not None and _head_in(found, hint.head):
-            people.append(Person(found.extent(), found))
+            if not any(p.found and same_person(found, p.found) for p in people):  # two hints, one person
+                people.append(Person(found.extent(), found))
         else:
             people.append(Person(box, None))
-    if main is not None and not main_matched:
+    if main is not None and not main_matched and not any(p.found and same_person(main, p.found) for p in people):
         people.append(Person(main.extent(), main))
     if not people:
         found = _zoom_search(detector, image, resolution)
@@ -93,14 +94,18 @@ def find_people(detector: Detector, image: np.ndarray, resolution: int, padding:
 
 
 def _zoom_search(detector: Detector, image: np.ndarray, resolution: int) -> PosePass | None:
-    """For people too small to see at whole-image scale: the most confident of 3 x 3 half-size windows."""
+    """For people too small to see at whole-image scale: overlapping windows of 1/2, then 1/3 of
+    the photo; the most confident detection of the first level that finds anybody."""
     view = whole_image(image.shape[1], image.shape[0], resolution)
-    side = view.side // 2
-    best = None
-    for gy in range(3):
-        for gx in range(3):
-            window = CropTransform(view.x0 + gx * side // 2, view.y0 + gy * side // 2, side, resolution)
-            found = run_pass(detector, image, window)
-            if found is not None and (best is None or found.score > best.score):
-                best = found
-    return best
+    for zoom in (2, 3):
+        side, best = view.side // zoom, None
+        steps = 2 * zoom - 1
+        for gy in range(steps):
+            for gx in range(steps):
+                window = CropTransform(view.x0 + gx * side // 2, view.y0 + gy * side // 2, side, resolution)
+                found = run_pass(detector, image, window)
+                if found is not None and (best is None or found.score > best.score):
+                    best = found
+        if best is not None:
+            return best
+    return None
