@@ -118,6 +118,19 @@ class SynthLegModeConfig:
 
 
 @dataclass
+class SynthArmModeConfig:
+    """Arm angles of one arm mode (degrees, [min, mode, max]); each arm draws its mode on its own."""
+
+    shoulder_raise: list[float] = _values(-38.0, -30.0, -15.0)
+    shoulder_forward: list[float] = _values(-25.0, 5.0, 40.0)
+    elbow_bend: list[float] = _values(0.0, 10.0, 100.0)
+
+    def __post_init__(self) -> None:
+        for name in ("shoulder_raise", "shoulder_forward", "elbow_bend"):
+            require_spec(getattr(self, name), f"synth.pose.<arm mode>.{name}", triangular=True)
+
+
+@dataclass
 class SynthPoseConfig:
     """Joint angles in degrees from the A-pose, each a triangular [min, mode, max] (see samplers)."""
 
@@ -128,12 +141,13 @@ class SynthPoseConfig:
     neck_side: list[float] = _values(-15.0, 0.0, 15.0)
     neck_twist: list[float] = _values(-45.0, 0.0, 45.0)
     clavicle_raise: list[float] = _values(-5.0, 0.0, 15.0)
-    shoulder_raise: list[float] = _values(-38.0, -25.0, 100.0)
-    shoulder_forward: list[float] = _values(-30.0, 5.0, 85.0)
     shoulder_twist: list[float] = _values(-40.0, 0.0, 40.0)
-    elbow_bend: list[float] = _values(0.0, 15.0, 135.0)
     hip_side: list[float] = _values(-4.0, 2.0, 20.0)
     hip_twist: list[float] = _values(-15.0, 0.0, 20.0)
+    arm_modes: list[float] = _values(0.5, 0.35, 0.15)  # weights of down, out, raised
+    down: SynthArmModeConfig = field(default_factory=SynthArmModeConfig)
+    out: SynthArmModeConfig = field(default_factory=SynthArmModeConfig)
+    raised: SynthArmModeConfig = field(default_factory=SynthArmModeConfig)
     leg_modes: list[float] = _values(0.5, 0.35, 0.15)  # weights of standing, walking, crouching
     standing: SynthLegModeConfig = field(default_factory=SynthLegModeConfig)
     walking: SynthLegModeConfig = field(default_factory=SynthLegModeConfig)
@@ -141,11 +155,12 @@ class SynthPoseConfig:
 
     def __post_init__(self) -> None:
         for name in ("spine_flexion", "spine_side", "spine_twist", "neck_flexion", "neck_side", "neck_twist",
-                     "clavicle_raise", "shoulder_raise", "shoulder_forward", "shoulder_twist", "elbow_bend",
-                     "hip_side", "hip_twist"):
+                     "clavicle_raise", "shoulder_twist", "hip_side", "hip_twist"):
             require_spec(getattr(self, name), f"synth.pose.{name}", triangular=True)
-        require(len(self.leg_modes) == 3 and min(self.leg_modes) >= 0 and sum(self.leg_modes) > 0,
-                "synth.pose.leg_modes", "must be 3 non-negative weights (standing, walking, crouching), not all 0")
+        for name, modes in (("arm_modes", "down, out, raised"), ("leg_modes", "standing, walking, crouching")):
+            weights = getattr(self, name)
+            require(len(weights) == 3 and min(weights) >= 0 and sum(weights) > 0,
+                    f"synth.pose.{name}", f"must be 3 non-negative weights ({modes}), not all 0")
 
 
 @dataclass

@@ -23,10 +23,20 @@ pose:                      # degrees from the A-pose, triangular [min, mode, max
   neck_side: [-15, 0, 15]
   neck_twist: [-45, 0, 45]
   clavicle_raise: [-5, 0, 15]
-  shoulder_raise: [-38, -25, 100]  # -38: arm hanging at the side; 45: horizontal; 100: raised high
-  shoulder_forward: [-30, 5, 85]   # swing forward (+) or back (-)
   shoulder_twist: [-40, 0, 40]
-  elbow_bend: [0, 15, 135]
+  arm_modes: [0.5, 0.35, 0.15]     # weights of down, out, raised (each arm draws its own)
+  down:
+    shoulder_raise: [-38, -30, -15]  # from the A-pose: -38 hangs at the side, 45 horizontal
+    shoulder_forward: [-25, 5, 40]   # swing forward (+) or back (-)
+    elbow_bend: [0, 10, 100]
+  out:
+    shoulder_raise: [-20, 10, 50]
+    shoulder_forward: [-30, 10, 85]
+    elbow_bend: [0, 30, 135]
+  raised:
+    shoulder_raise: [40, 75, 100]
+    shoulder_forward: [-20, 10, 60]
+    elbow_bend: [0, 30, 135]
   hip_side: [-4, 2, 20]            # + spreads the leg outwards
   hip_twist: [-15, 0, 20]
   leg_modes: [0.5, 0.35, 0.15]     # weights of standing, walking, crouching

@@ -181,20 +181,19 @@ def write_manifest(p: Plan, info: dict) -> dict:
     return manifest
 
 
-# Local workers: each process builds its own generator once and writes whole shards.
+# Local workers: each process builds its generator on its first shard (so a failure reaches the
+# parent as that task's exception rather than a pool that keeps restarting workers).
 _worker: dict = {}
 
 
-def _init_worker(config: dict) -> None:
-    import torch
+def _run_shard(job: tuple[dict, int, int, str]) -> tuple[int, int]:
+    config, shard, count, folder = job
+    if "generator" not in _worker:
+        import torch
 
-    torch.set_num_threads(1)
-    cfg = OmegaConf.create(config)
-    _worker["cfg"], _worker["generator"] = cfg, build_generator(cfg)
-
-
-def _run_shard(job: tuple[int, int, str]) -> tuple[int, int]:
-    shard, count, folder = job
+        torch.set_num_threads(1)
+        cfg = OmegaConf.create(config)
+        _worker["cfg"], _worker["generator"] = cfg, build_generator(cfg)
     write_shard(shard_path(Path(folder), shard), make_shard(_worker["generator"], _worker["cfg"], shard, count))
     return shard, count
 
@@ -244,9 +243,8 @@ def synthesize(cfg: DictConfig, progress: bool = True) -> tuple[Path, dict]:
                 write_shard(shard_path(Path(folder), shard), make_shard(generator, cfg, shard, count))
                 bar.update(count)
         else:
-            context = multiprocessing.get_context("spawn")
             config = OmegaConf.to_container(cfg, resolve=True)
-            with context.Pool(workers, initializer=_init_worker, initargs=(config,)) as pool:
-                for _, count in pool.imap_unordered(_run_shard, todo):
+            with multiprocessing.get_context("spawn").Pool(workers) as pool:
+                for _, count in pool.imap_unordered(_run_shard, [(config, *job) for job in todo]):
                     bar.update(count)
     return p.folder, write_manifest(p, dataset_info(cfg, bundle, load_body_model(cfg.body.model)))

@@ -26,9 +26,12 @@ _X, _Y, _Z = np.eye(3)
 #: Share of a spine or neck angle taken by each bone, root end first.
 SPINE_BONES = {"spine05": 0.1, "spine04": 0.2, "spine03": 0.25, "spine02": 0.25, "spine01": 0.2}
 NECK_BONES = {"neck01": 0.3, "neck02": 0.3, "neck03": 0.2, "head": 0.2}
+ARM_MODES = ("down", "out", "raised")
 LEG_MODES = ("standing", "walking", "crouching")
 TRUNK_DOFS = ("spine_flexion", "spine_side", "spine_twist", "neck_flexion", "neck_side", "neck_twist")
 ARM_DOFS = ("clavicle_raise", "shoulder_raise", "shoulder_forward", "shoulder_twist", "elbow_bend")
+#: Arm angles whose ranges depend on the arm's mode (the others are shared by all modes).
+ARM_MODE_DOFS = ("shoulder_raise", "shoulder_forward", "elbow_bend")
 LEG_DOFS = ("hip_forward", "hip_side", "hip_twist", "knee_bend")
 
 
@@ -89,7 +92,8 @@ class PoseSampler:
     """
 
     angle_names: tuple[str, ...] = (
-        *TRUNK_DOFS, *(f"{side}_{dof}" for side in ("left", "right") for dof in ARM_DOFS + LEG_DOFS), "leg_mode",
+        *TRUNK_DOFS, *(f"{side}_{dof}" for side in ("left", "right") for dof in ARM_DOFS + LEG_DOFS),
+        "left_arm_mode", "right_arm_mode", "leg_mode",
     )
 
     def __init__(self, body: BodyModel, cfg) -> None:
@@ -111,15 +115,22 @@ class PoseSampler:
         self._thigh_axis = thigh / np.linalg.norm(thigh)
 
     def sample(self, rng: np.random.Generator) -> np.ndarray:
-        """(len(angle_names),) float32 angles in degrees (``leg_mode`` is an index into LEG_MODES).
+        """(len(angle_names),) float32 angles in degrees; the ``*_mode`` entries are indices into
+        ARM_MODES and LEG_MODES.
 
-        Legs: a mode (standing, walking, crouching) is drawn, then a random leg takes the mode's
-        ``lead`` ranges and the other its ``trail`` ranges, each leg drawing its own angles.
+        Arms: each arm draws a mode (down, out, raised) and that mode's angles. Legs: a mode
+        (standing, walking, crouching) is drawn, then a random leg takes the mode's ``lead`` ranges
+        and the other its ``trail`` ranges, each leg drawing its own angles.
         """
         cfg = self.cfg
         values = {name: triangular(rng, getattr(cfg, name)) for name in TRUNK_DOFS}
         for side in ("left", "right"):
-            for dof in ARM_DOFS + ("hip_side", "hip_twist"):
+            arm = int(rng.choice(len(ARM_MODES), p=np.asarray(cfg.arm_modes) / np.sum(cfg.arm_modes)))
+            values[f"{side}_arm_mode"] = float(arm)
+            for dof in ARM_DOFS:
+                owner = getattr(cfg, ARM_MODES[arm]) if dof in ARM_MODE_DOFS else cfg
+                values[f"{side}_{dof}"] = triangular(rng, getattr(owner, dof))
+            for dof in ("hip_side", "hip_twist"):
                 values[f"{side}_{dof}"] = triangular(rng, getattr(cfg, dof))
         mode = int(rng.choice(len(LEG_MODES), p=np.asarray(cfg.leg_modes) / np.sum(cfg.leg_modes)))
         legs = getattr(cfg, LEG_MODES[mode])
