@@ -22,5 +22,5 @@ def summarize(bundle: GarmentBundle) -> str:
     ]
     if "fit_residual_m" in spec.source:
         lines.append(f"fit         residual {spec.source['fit_residual_m'] * 1000:.1f} mm (median distance to the body surface after alignment)")
-    lines.append(f"checkpoint  {spec.checkpoint or 'none (train one with `garmentkit train`)'}")
+    lines.append(f"checkpoint  {spec.checkpoint or 'none'}")
     return "\n".join(lines)
