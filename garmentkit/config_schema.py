@@ -185,13 +185,13 @@ class SynthCameraConfig:
 class SynthSolverConfig:
     """The deformation energy E = E_c + rigidity E_r + laplacian E_s (paper Sec. 3.5) and collisions."""
 
-    iterations: int = 4
+    iterations: int = 3
     contact_weight: float = 50.0
     rigidity: float = 1.0
     laplacian: float = 0.5
     collision_weight: float = 2.0
     collision_margin_m: float = 0.004
-    skirt_blend_m: float = 0.1
+    skirt_blend_m: float = 0.2
 
     def __post_init__(self) -> None:
         require(1 <= self.iterations <= 50, "synth.solver.iterations", "must be 1..50")

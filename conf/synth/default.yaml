@@ -67,10 +67,10 @@ camera:                    # weak perspective (garmentkit.camera); framing: dete
   shift_jitter: 0.04       # jitter of the crop centre, normalised crop units
 
 solver:                    # E = E_c + rigidity E_r + laplacian E_s (paper Sec. 3.5), plus collisions
-  iterations: 4            # local/global iterations
+  iterations: 3            # local/global iterations
   contact_weight: 50.0     # weight of the contact term E_c (per contact vertex)
   rigidity: 1.0            # lambda_r (ARAP)
   laplacian: 0.5           # lambda_s (rotated Laplacian coordinates)
   collision_weight: 2.0    # pull towards the collision-free projection of each vertex
   collision_margin_m: 0.004  # garment vertices are kept this far outside the body
-  skirt_blend_m: 0.1       # below the hips, skirt skinning turns left/right symmetric over this depth
+  skirt_blend_m: 0.2       # from the hips down, over this depth a skirt's skinning moves onto the legs (front: leading leg)

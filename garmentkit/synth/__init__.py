@@ -1,26 +1,24 @@
-"""The synthesize stage: garment deformations and the 2D body input, at 100k-sample scale.
+"""The synthesize stage (paper Sec. 3.5): garment deformations and the 2D body input, at scale.
 
 ``garmentkit synthesize garment=NAME synth.num_samples=N`` writes a sharded data set of tuples
-``(s, ΔM, C)`` plus what the losses and the benchmark need (see ``sample.py`` for the arrays and
-``dataset.py`` for the layout); ``garmentkit preview-synth garment=NAME`` draws a few samples.
+``(s, ΔM, C)`` plus what the losses and the benchmark need (arrays: ``sample.py``; layout, hash,
+resume: ``dataset.py``); ``garmentkit preview-synth garment=NAME`` draws the first samples.
+``synth=paper`` selects the paper's scale (100,000 samples, 256 px; ``conf/synth/paper.yaml``).
 Modules: ``samplers`` (shape, pose, camera), ``solver`` (deformation), ``sample`` (one sample),
 ``dataset`` (shards, manifest, resume, workers), ``preview`` (PNG grid).
 
-Scale and clusters. Every shard is a pure function of (garment, config, seed, shard index), so
-shards can be made in any order, on any machine, into one shared folder:
+Spreading the work. Every shard is a pure function of (garment, config, seed, shard index), so
+shards can be made in any order, on any machine, into one shared ``synth.dir``:
 
-- locally: ``synth.workers`` processes (default 2) each make whole shards;
-- by hand or with a scheduler: give each machine a slice, e.g.
-  ``garmentkit synthesize garment=dress synth=paper synth.shards=0-49`` on one and
-  ``synth.shards=50-99`` on another, with ``synth.dir`` on shared storage;
-- Hydra's multirun launchers (joblib, Submitit/SLURM, Ray) sweep the same key:
-  ``python -m garmentkit.synth.run -m synth.shards=0-19,20-39,...`` is not needed: call
-  ``garmentkit.synth.dataset.synthesize(load_config([... , "synth.shards=K"]))`` from any job
-  runner (a Ray task per shard range is three lines).
+- one machine: ``synth.workers`` processes (default 2) each make whole shards;
+- a job array (SLURM, a shell loop): give each job a slice, e.g.
+  ``garmentkit synthesize garment=dress synth=paper synth.dir=/shared/synth synth.shards=0-19``,
+  ``synth.shards=20-39``, ... (``3``, ``3-7`` and ``0-9,20-29`` are all valid slices);
+- Ray or any Python job runner: one task per slice calling
+  ``garmentkit.synth.dataset.synthesize(load_config([..., "synth.shards=0-19", "synth.workers=1"]))``.
 
-Re-running resumes: finished shards are skipped, a killed run leaves no partial shard (atomic
-writes). Each run rewrites ``manifest.json`` from what is on disk; after a distributed run, one
-last ``garmentkit synthesize ...`` without ``synth.shards`` makes any missing shard and writes the
-complete manifest. A changed config lands in a new folder (named by its hash), never mixed with
-old shards.
+Then run the command once more without ``synth.shards``: it makes whatever is missing and writes
+the complete ``manifest.json`` (each run rewrites it from the shards on disk). A killed run leaves
+no partial shard (atomic writes) and a re-run skips finished ones. A changed config lands in a new
+folder named by its hash, so it never mixes with old shards; raising ``num_samples`` reuses them.
 """

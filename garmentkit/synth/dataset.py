@@ -16,6 +16,7 @@ import json
 import math
 import multiprocessing
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -223,8 +224,11 @@ def dataset_info(cfg: DictConfig, bundle, body) -> dict:
     }
 
 
-def synthesize(cfg: DictConfig, progress: bool = True) -> tuple[Path, dict]:
-    """Make the missing shards of this run's selection; return the folder and the manifest."""
+def synthesize(cfg: DictConfig, progress: bool = True, on_shard: Callable[[int], None] | None = None) -> tuple[Path, dict]:
+    """Make the missing shards of this run's selection; return the folder and the manifest.
+
+    ``on_shard(samples)`` is called as each shard is written (e.g. to time a run).
+    """
     from garmentkit.body.model import load_body_model
     from garmentkit.garment.bundle import load_garment
 
@@ -242,9 +246,13 @@ def synthesize(cfg: DictConfig, progress: bool = True) -> tuple[Path, dict]:
             for shard, count, folder in todo:
                 write_shard(shard_path(Path(folder), shard), make_shard(generator, cfg, shard, count))
                 bar.update(count)
+                if on_shard:
+                    on_shard(count)
         else:
             config = OmegaConf.to_container(cfg, resolve=True)
             with multiprocessing.get_context("spawn").Pool(workers) as pool:
                 for _, count in pool.imap_unordered(_run_shard, [(config, *job) for job in todo]):
                     bar.update(count)
+                    if on_shard:
+                        on_shard(count)
     return p.folder, write_manifest(p, dataset_info(cfg, bundle, load_body_model(cfg.body.model)))

@@ -16,9 +16,10 @@ Minimises ``E = E_c + λ_r E_r + λ_s E_s`` plus a collision term, by local/glob
   Distances come from the nearest posed body vertex and its normal (a KD-tree; 10x cheaper than
   exact point-to-triangle queries and within about a millimetre of them on this dense body).
 
-Skirts and dresses: below the hips their skinning weights blend into the left/right-symmetric
-average (over ``skirt_blend_m``), so a skirt hangs as one tube between the legs instead of being
-torn apart by them, and contacts there are weighted down the same way.
+Skirts and dresses: from just above the hips down (over ``skirt_blend_m``) their skinning weights
+move onto one leg per sample, the front of the skirt onto the leg further forward and the back onto
+the other (the sides mixed), so a skirt hangs as one tube that the legs push out, instead of being
+torn apart between them; contacts there are weighted down the same way.
 
 All matrices that do not change between samples (the normal equations with their fixed contact
 rows) are factorised once per garment; a sample costs a few back-substitutions.
@@ -31,18 +32,22 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 from scipy.spatial import cKDTree
 
-from garmentkit.body.model import BodyModel
+from garmentkit.body.model import BodyModel, part_of_bone
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.geometry import MeshQuery
 
 #: Garment kinds whose lower part hangs from the hips as one tube.
 SKIRT_KINDS = ("dress", "skirt", "top")
 #: Rotation-extraction steps per ARAP local step (warm-started from the previous rotations).
-ROTATION_STEPS = 2
+ROTATION_STEPS = 1
+#: Canonical depth (Y) over which a skirt's weights go from its front leg's to its back leg's, metres.
+SKIRT_FRONT_DEPTH = 0.2
+#: Height above the hip joints where a skirt's weights start to move onto the legs, metres.
+SKIRT_TOP = 0.05
 #: Body vertices farther than this from a garment vertex cannot be colliding with it, metres.
 COLLISION_RADIUS = 0.05
 #: Collision projections after the last iteration, each with fresh nearest body vertices.
-FINAL_PROJECTIONS = 2
+FINAL_PROJECTIONS = 1
 
 
 @dataclass
@@ -104,18 +109,30 @@ class GarmentSolver:
         frames = _triangle_frames(*(rest[contact_tris[:, k]] for k in range(3)))
         self._contact_offset = np.einsum("cji,cj->ci", frames, template[self.contacts] - anchor)
 
-        # Skinning, with the skirt's lower part blended into its left/right-symmetric average.
+        # Skinning. A skirt's lower part (``blend`` 0 just above the hips to 1 ``skirt_blend_m`` lower)
+        # follows one leg at a time: its front the leg further forward, its back the other one,
+        # the sides a mix (``front``), so legs push it out as one tube instead of tearing it.
         weights = binding.dense_skin_weights().astype(np.float64)
         blend = np.zeros(count)
         if bundle.spec.kind in SKIRT_KINDS and cfg.skirt_blend_m > 0:
             names = list(body.keypoint_names)
             hip_z = (body.rest_keypoints[names.index("left_hip"), 2] + body.rest_keypoints[names.index("right_hip"), 2]) / 2
-            blend = np.clip((hip_z - template[:, 2]) / cfg.skirt_blend_m, 0.0, 1.0)
-            labels = list(binding.bone_labels)
-            mirror = [labels.index(_mirror_label(b)) if _mirror_label(b) in labels else i for i, b in enumerate(labels)]
-            weights = (1 - blend[:, None]) * weights + blend[:, None] * 0.5 * (weights + weights[:, mirror])
-        self._skin = weights
-        self._main_bone = weights.argmax(axis=1)  # its rotation starts each vertex's ARAP rotation
+            ramp = np.clip((hip_z + SKIRT_TOP - template[:, 2]) / cfg.skirt_blend_m, 0.0, 1.0)
+            blend = ramp * ramp * (3 - 2 * ramp)  # smoothstep: no crease where the blend starts
+        labels = list(binding.bone_labels)
+        legs = {side: [i for i, b in enumerate(labels) if part_of_bone(b) in (f"thigh_{side}", f"calf_{side}", f"foot_{side}")] for side in "lr"}
+        mirror = np.array([labels.index(_mirror_label(b)) if _mirror_label(b) in labels else i for i, b in enumerate(labels)])
+        self._skin_base = (1 - blend[:, None]) * weights
+        self._skin_leg = {}  # the skirt part of the weights with both legs' share moved onto one leg
+        for side, other in (("l", "r"), ("r", "l")):
+            moved = weights.copy()
+            moved[:, mirror[legs[other]]] += weights[:, legs[other]]
+            moved[:, legs[other]] = 0.0
+            self._skin_leg[side] = blend[:, None] * moved
+        self._front = np.clip(0.5 - template[:, 1] / SKIRT_FRONT_DEPTH, 0.0, 1.0)  # 1 at the front (-Y)
+        self._knees = [labels.index("lowerleg01.L"), labels.index("lowerleg01.R")]
+        self._knee_heads = body.rest_joints[self._knees].astype(np.float64)
+        self._main_bone = weights.argmax(axis=1)
         contact_weight = cfg.contact_weight * (1.0 - blend[self.contacts])
 
         # Operators and the constant normal-equation matrix (directed edges, both ways round).
@@ -192,8 +209,16 @@ class GarmentSolver:
         posed = body_vertices[self._body_ids]
         shaped = np.linalg.solve(blended[:, :, :3], (posed - blended[:, :, 3])[..., None])[..., 0]
         shift = (self._near_bary[:, :, None] * (shaped - self._body_rest)[self._near_tris]).sum(axis=1)
-        skin = (self._skin @ flat).reshape(-1, 3, 4)
+        skin = (self.skin_weights(transforms) @ flat).reshape(-1, 3, 4)
         return (skin[:, :, :3] @ (self.template + shift)[..., None])[..., 0] + skin[:, :, 3]
+
+    def skin_weights(self, transforms: np.ndarray) -> np.ndarray:
+        """(M, J) skinning weights for one pose: a skirt's front follows the leg whose knee is
+        further forward, its back the other leg (identical to the binding's away from skirts)."""
+        knees = np.einsum("kab,kb->ka", transforms[self._knees, :3, :3], self._knee_heads) + transforms[self._knees, :3, 3]
+        ahead, behind = ("l", "r") if knees[0, 1] <= knees[1, 1] else ("r", "l")  # the body faces -Y
+        front = self._front[:, None]
+        return self._skin_base + front * self._skin_leg[ahead] + (1 - front) * self._skin_leg[behind]
 
     def contact_targets(self, body_vertices: np.ndarray) -> np.ndarray:
         """(C, 3) where each contact vertex belongs on the posed body."""
@@ -215,7 +240,7 @@ class GarmentSolver:
         contact_rhs = self._contact_t @ targets
         x = self.start(body_vertices, transforms)
         planes = self._collision_planes(x, tree, body_vertices, normals)
-        rotations = transforms[self._main_bone, :3, :3]
+        rotations = transforms[self._main_bone, :3, :3]  # each vertex starts from its main bone's rotation
         for _ in range(cfg.iterations):
             rotations = self._rotations(x, rotations)
             stacked = rotations.transpose(0, 2, 1).reshape(-1, 3)
@@ -227,14 +252,21 @@ class GarmentSolver:
 
 
 def _rodrigues(omega: np.ndarray) -> np.ndarray:
-    """(N, 3, 3) rotations by the rotation vectors ``omega`` (N, 3)."""
+    """(N, 3, 3) rotations by the rotation vectors ``omega`` (N, 3):
+    ``cos θ I + sin θ [k]x + (1 - cos θ) k kᵀ`` written out entry by entry."""
     angle = np.linalg.norm(omega, axis=1)
-    axis = omega / np.maximum(angle, 1e-12)[:, None]
-    cross = np.zeros((len(omega), 3, 3))
-    cross[:, 0, 1], cross[:, 0, 2], cross[:, 1, 2] = -axis[:, 2], axis[:, 1], -axis[:, 0]
-    cross -= np.transpose(cross, (0, 2, 1))
-    sin, cos = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
-    return np.eye(3) + sin * cross + (1 - cos) * (cross @ cross)
+    k = omega / np.maximum(angle, 1e-12)[:, None]
+    sin, cos = np.sin(angle), np.cos(angle)
+    out = (1 - cos)[:, None, None] * (k[:, :, None] * k[:, None, :])
+    out[:, [0, 1, 2], [0, 1, 2]] += cos[:, None]
+    sk = sin[:, None] * k
+    out[:, 0, 1] -= sk[:, 2]
+    out[:, 0, 2] += sk[:, 1]
+    out[:, 1, 0] += sk[:, 2]
+    out[:, 1, 2] -= sk[:, 0]
+    out[:, 2, 0] -= sk[:, 1]
+    out[:, 2, 1] += sk[:, 0]
+    return out
 
 
 def _mirror_label(label: str) -> str:
