@@ -15,8 +15,10 @@ import hashlib
 import json
 import math
 import multiprocessing
+import os
 import zlib
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,6 +36,7 @@ MANIFEST_FILE = "manifest.json"
 PACKED = ("person_mask", "garment_mask")
 #: Synth keys that do not change any sample, so they stay out of the hash.
 UNHASHED = ("num_samples", "workers", "shards", "dir")
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 @dataclass(frozen=True)
@@ -199,6 +202,22 @@ def _run_shard(job: tuple[dict, int, int, str]) -> tuple[int, int]:
     return shard, count
 
 
+@contextmanager
+def _single_threaded_children() -> Iterator[None]:
+    """One thread per worker process for OpenMP (open3d) and BLAS: with a process per core, their
+    own thread pools would oversubscribe the cores (measured: twice the time per sample)."""
+    saved = {name: os.environ.get(name) for name in THREAD_VARIABLES}
+    os.environ.update({name: "1" for name in THREAD_VARIABLES})
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
 def build_generator(cfg: DictConfig):
     """The configured garment's ``SampleGenerator``."""
     from garmentkit.body.model import load_body_model
@@ -250,7 +269,7 @@ def synthesize(cfg: DictConfig, progress: bool = True, on_shard: Callable[[int],
                     on_shard(count)
         else:
             config = OmegaConf.to_container(cfg, resolve=True)
-            with multiprocessing.get_context("spawn").Pool(workers) as pool:
+            with _single_threaded_children(), multiprocessing.get_context("spawn").Pool(workers) as pool:
                 for _, count in pool.imap_unordered(_run_shard, [(config, *job) for job in todo]):
                     bar.update(count)
                     if on_shard:

@@ -122,14 +122,15 @@ class GarmentSolver:
         labels = list(binding.bone_labels)
         legs = {side: [i for i, b in enumerate(labels) if part_of_bone(b) in (f"thigh_{side}", f"calf_{side}", f"foot_{side}")] for side in "lr"}
         mirror = np.array([labels.index(_mirror_label(b)) if _mirror_label(b) in labels else i for i, b in enumerate(labels)])
-        self._skin_base = (1 - blend[:, None]) * weights
-        self._skin_leg = {}  # the skirt part of the weights with both legs' share moved onto one leg
+        front = np.clip(0.5 - template[:, 1] / SKIRT_FRONT_DEPTH, 0.0, 1.0)  # 1 at the front (-Y)
+        self._skin_base = sp.csr_matrix((1 - blend[:, None]) * weights)
+        self._skin_front, self._skin_back = {}, {}  # the skirt's share, both legs' weight moved onto one
         for side, other in (("l", "r"), ("r", "l")):
             moved = weights.copy()
             moved[:, mirror[legs[other]]] += weights[:, legs[other]]
             moved[:, legs[other]] = 0.0
-            self._skin_leg[side] = blend[:, None] * moved
-        self._front = np.clip(0.5 - template[:, 1] / SKIRT_FRONT_DEPTH, 0.0, 1.0)  # 1 at the front (-Y)
+            self._skin_front[side] = sp.csr_matrix((blend * front)[:, None] * moved)
+            self._skin_back[side] = sp.csr_matrix((blend * (1 - front))[:, None] * moved)
         self._knees = [labels.index("lowerleg01.L"), labels.index("lowerleg01.R")]
         self._knee_heads = body.rest_joints[self._knees].astype(np.float64)
         self._main_bone = weights.argmax(axis=1)
@@ -209,16 +210,17 @@ class GarmentSolver:
         posed = body_vertices[self._body_ids]
         shaped = np.linalg.solve(blended[:, :, :3], (posed - blended[:, :, 3])[..., None])[..., 0]
         shift = (self._near_bary[:, :, None] * (shaped - self._body_rest)[self._near_tris]).sum(axis=1)
-        skin = (self.skin_weights(transforms) @ flat).reshape(-1, 3, 4)
+        skin = self.skinning(transforms)
         return (skin[:, :, :3] @ (self.template + shift)[..., None])[..., 0] + skin[:, :, 3]
 
-    def skin_weights(self, transforms: np.ndarray) -> np.ndarray:
-        """(M, J) skinning weights for one pose: a skirt's front follows the leg whose knee is
-        further forward, its back the other leg (identical to the binding's away from skirts)."""
+    def skinning(self, transforms: np.ndarray) -> np.ndarray:
+        """(M, 3, 4) blended bone transform of each garment vertex: a skirt's front follows the leg
+        whose knee is further forward, its back the other leg (the binding's weights elsewhere)."""
         knees = np.einsum("kab,kb->ka", transforms[self._knees, :3, :3], self._knee_heads) + transforms[self._knees, :3, 3]
         ahead, behind = ("l", "r") if knees[0, 1] <= knees[1, 1] else ("r", "l")  # the body faces -Y
-        front = self._front[:, None]
-        return self._skin_base + front * self._skin_leg[ahead] + (1 - front) * self._skin_leg[behind]
+        flat = transforms[:, :3, :].reshape(len(transforms), 12)
+        blended = self._skin_base @ flat + self._skin_front[ahead] @ flat + self._skin_back[behind] @ flat
+        return blended.reshape(-1, 3, 4)
 
     def contact_targets(self, body_vertices: np.ndarray) -> np.ndarray:
         """(C, 3) where each contact vertex belongs on the posed body."""
