@@ -130,9 +130,16 @@ def make_shard(generator, cfg: DictConfig, shard: int, count: int) -> dict[str, 
 
 
 def write_shard(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """Write atomically, readable by all (a data set on shared storage serves many users)."""
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as handle:
             np.savez(handle, **arrays)
+        os.chmod(tmp, 0o644)
+
+
+def _make_and_write(generator, cfg: DictConfig, shard: int, count: int, folder: str) -> int:
+    write_shard(shard_path(Path(folder), shard), make_shard(generator, cfg, shard, count))
+    return count
 
 
 def load_shard(path: Path) -> dict[str, np.ndarray]:
@@ -169,6 +176,10 @@ def _prepare_folder(p: Plan) -> None:
 def write_manifest(p: Plan, info: dict) -> dict:
     """Scan the folder and write ``manifest.json``: what the data set has and what is missing."""
     finished = [shard_samples(shard_path(p.folder, i)) == size for i, size in enumerate(p.shard_sizes)]
+    layout = {}
+    if any(finished):
+        with np.load(shard_path(p.folder, finished.index(True)), allow_pickle=False) as data:
+            layout = {name: {"shape": list(data[name].shape[1:]), "dtype": str(data[name].dtype)} for name in data.files}
     manifest = {
         "format_version": FORMAT_VERSION,
         "config_hash": p.folder.name,
@@ -179,6 +190,7 @@ def write_manifest(p: Plan, info: dict) -> dict:
         "finished_samples": int(sum(size for size, done in zip(p.shard_sizes, finished) if done)),
         "missing_shards": [i for i, done in enumerate(finished) if not done],
         "shard_files": [shard_path(p.folder, i).name for i in range(len(p.shard_sizes))],
+        "arrays": layout,  # per sample, as stored (packed masks: bits along the last axis)
         **info,
     }
     write_text_atomic(p.folder / MANIFEST_FILE, json.dumps(manifest, indent=1))
@@ -190,7 +202,7 @@ def write_manifest(p: Plan, info: dict) -> dict:
 _worker: dict = {}
 
 
-def _run_shard(job: tuple[dict, int, int, str]) -> tuple[int, int]:
+def _run_shard(job: tuple[dict, int, int, str]) -> int:
     config, shard, count, folder = job
     if "generator" not in _worker:
         import torch
@@ -198,8 +210,7 @@ def _run_shard(job: tuple[dict, int, int, str]) -> tuple[int, int]:
         torch.set_num_threads(1)
         cfg = OmegaConf.create(config)
         _worker["cfg"], _worker["generator"] = cfg, build_generator(cfg)
-    write_shard(shard_path(Path(folder), shard), make_shard(_worker["generator"], _worker["cfg"], shard, count))
-    return shard, count
+    return _make_and_write(_worker["generator"], _worker["cfg"], shard, count, folder)
 
 
 @contextmanager
@@ -262,15 +273,15 @@ def synthesize(cfg: DictConfig, progress: bool = True, on_shard: Callable[[int],
     with bar:
         if workers <= 1:
             generator = build_generator(cfg)
-            for shard, count, folder in todo:
-                write_shard(shard_path(Path(folder), shard), make_shard(generator, cfg, shard, count))
+            for job in todo:
+                count = _make_and_write(generator, cfg, *job)
                 bar.update(count)
                 if on_shard:
                     on_shard(count)
         else:
             config = OmegaConf.to_container(cfg, resolve=True)
             with _single_threaded_children(), multiprocessing.get_context("spawn").Pool(workers) as pool:
-                for _, count in pool.imap_unordered(_run_shard, [(config, *job) for job in todo]):
+                for count in pool.imap_unordered(_run_shard, [(config, *job) for job in todo]):
                     bar.update(count)
                     if on_shard:
                         on_shard(count)

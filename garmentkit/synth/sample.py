@@ -31,6 +31,7 @@ import torch
 from garmentkit import body2d
 from garmentkit.body.model import PART_NAMES, BodyModel
 from garmentkit.camera import Camera, project, rotation_matrix, to_camera, to_pixels
+from garmentkit.errors import BundleError
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.geometry import MeshQuery
 from garmentkit.render.raycast import Mesh, Scene, weak_perspective_rays
@@ -80,7 +81,7 @@ class SampleGenerator:
         names = list(body.keypoint_names)
         binding = bundle.binding
         if list(binding.keypoint_names) != names:
-            raise ValueError(f"garment '{bundle.name}' was bound to other keypoints than body model '{body.name}' has")
+            raise BundleError(f"garment '{bundle.name}' was bound to other keypoints than body model '{body.name}' has; re-derive it")
         self._anchor_weights = binding.region_keypoint_weights.astype(np.float32)
         self._regions = list(binding.regions().values())
         self._face_parts = body.vertex_parts[body.faces[:, 0]]
@@ -103,20 +104,33 @@ class SampleGenerator:
                                          state.keypoints[i].numpy(), shapes[i], angles[i]))
         return samples
 
+    def _camera(self, rng: np.random.Generator, points: np.ndarray) -> Camera:
+        """A camera seeing ``points`` (the person: body and garment) framed like the detector's crop."""
+        euler = torch.from_numpy(self.cameras.sample_euler(rng))[None]
+        unit = Camera(euler, torch.zeros(1, 2), torch.ones(1))
+        seen = to_camera(torch.from_numpy(points)[None], unit)[0, :, :2].numpy()
+        translation, scale = self.cameras.frame(rng, np.concatenate([seen.min(0), seen.max(0)]))
+        return Camera(euler, torch.from_numpy(translation)[None], torch.tensor([scale]))
+
+    def _keypoint_visibility(self, scene: Scene, points: np.ndarray, forward: np.ndarray, pixels: np.ndarray) -> np.ndarray:
+        """(K,) bool: inside the crop, and the body surface in front of it is the keypoint's own
+        part and no deeper than its tolerance (self-occlusion by ray casting; clothes do not hide)."""
+        hits = scene.cast(points - forward * RAY_START, forward, only=(0,))
+        part = np.where(hits.triangle_id >= 0, self._face_parts[hits.triangle_id.clip(min=0)], -1)
+        own = np.array([p >= 0 and bool(allowed[p]) for allowed, p in zip(self._kp_parts, part)])
+        in_crop = ((pixels >= 0) & (pixels < self.synth.resolution)).all(axis=1)
+        return own & (RAY_START - hits.depth < self._kp_tolerance) & in_crop
+
     def _one(self, rng: np.random.Generator, body_vertices: np.ndarray, transforms: np.ndarray,
              keypoints: np.ndarray, shape: np.ndarray, angles: np.ndarray) -> Sample:
         deformed = self.solver.solve(body_vertices, transforms)
         garment = deformed.vertices
-        euler = torch.from_numpy(self.cameras.sample_euler(rng))[None]
-        unit = Camera(euler, torch.zeros(1, 2), torch.ones(1))
-        extent_points = to_camera(torch.from_numpy(np.concatenate([body_vertices, garment]))[None], unit)[0, :, :2].numpy()
-        translation, scale = self.cameras.frame(rng, np.concatenate([extent_points.min(0), extent_points.max(0)]))
-        camera = Camera(euler, torch.from_numpy(translation)[None], torch.tensor([scale]))
-        rotation = rotation_matrix(euler)[0].numpy()
+        camera = self._camera(rng, np.concatenate([body_vertices, garment]))
         resolution = self.synth.resolution
 
         scene = Scene([Mesh(body_vertices, self.body.faces), Mesh(garment, self.bundle.faces)])
-        origins, forward = weak_perspective_rays(rotation, scale, translation, resolution)
+        origins, forward = weak_perspective_rays(rotation_matrix(camera.euler)[0].numpy(), float(camera.scale[0]),
+                                                 camera.translation[0].numpy(), resolution)
         mesh_id = scene.cast(origins, forward).mesh_id.reshape(resolution, resolution)
         behind = scene.cast(garment - forward * VISIBILITY_OFFSET, -forward)
 
@@ -124,15 +138,10 @@ class SampleGenerator:
         uv = project(torch.from_numpy(np.concatenate([garment, keypoints, selected]))[None], camera)[0]
         garment_uv, keypoint_uv = uv[: len(garment)].numpy(), uv[len(garment):len(garment) + len(keypoints)].numpy()
         pixels = to_pixels(uv[len(garment) + len(keypoints):], resolution).numpy()
-        hits = scene.cast(selected - forward * RAY_START, forward, only=(0,))
-        hit_part = np.where(hits.triangle_id >= 0, self._face_parts[hits.triangle_id.clip(min=0)], -1)
-        unhidden = np.array([allowed[p] if p >= 0 else False for allowed, p in zip(self._kp_parts, hit_part)])
-        in_crop = ((pixels >= 0) & (pixels < resolution)).all(axis=1)
-        visible = unhidden & (RAY_START - hits.depth < self._kp_tolerance) & in_crop
 
         arrays = {
             "keypoints": pixels.astype(np.float32),
-            "visibility": visible.astype(np.float32),
+            "visibility": self._keypoint_visibility(scene, selected, forward, pixels).astype(np.float32),
             "person_mask": mesh_id >= 0,
             "garment_mask": mesh_id == 1,
             "delta": (garment - self.bundle.vertices).astype(np.float32),

@@ -87,7 +87,6 @@ class GarmentSolver:
         self.cfg = cfg
         template = bundle.vertices.astype(np.float64)
         self.template = template
-        count = len(template)
         binding = bundle.binding
 
         # Shape transfer: each garment vertex rides on its closest canonical body point.
@@ -108,12 +107,24 @@ class GarmentSolver:
         anchor = np.einsum("cv,cvd->cd", self._contact_bary, rest[contact_tris])
         frames = _triangle_frames(*(rest[contact_tris[:, k]] for k in range(3)))
         self._contact_offset = np.einsum("cji,cj->ci", frames, template[self.contacts] - anchor)
+        blend = self._init_skinning(bundle, body)
+        self._init_operators(bundle.faces, cfg.contact_weight * (1.0 - blend[self.contacts]))
 
-        # Skinning. A skirt's lower part (``blend`` 0 just above the hips to 1 ``skirt_blend_m`` lower)
-        # follows one leg at a time: its front the leg further forward, its back the other one,
-        # the sides a mix (``front``), so legs push it out as one tube instead of tearing it.
+        # Collisions: normals of the posed body from its faces.
+        self._body_faces = body.faces
+        face_ids = np.repeat(np.arange(len(body.faces)), 3)
+        self._vertex_faces = sp.csr_matrix((np.ones(face_ids.size), (body.faces.ravel(), face_ids)), shape=(len(body.rest_vertices), len(body.faces)))
+
+    def _init_skinning(self, bundle: GarmentBundle, body: BodyModel) -> np.ndarray:
+        """Skinning matrices; returns each vertex's skirt ``blend`` (0 where the binding's weights hold).
+
+        A skirt's lower part (``blend`` 0 just above the hips to 1 ``skirt_blend_m`` lower) follows
+        one leg at a time: its front the leg further forward, its back the other one, the sides a
+        mix (``front``), so legs push it out as one tube instead of tearing it.
+        """
+        cfg, template, binding = self.cfg, self.template, bundle.binding
         weights = binding.dense_skin_weights().astype(np.float64)
-        blend = np.zeros(count)
+        blend = np.zeros(len(template))
         if bundle.spec.kind in SKIRT_KINDS and cfg.skirt_blend_m > 0:
             names = list(body.keypoint_names)
             hip_z = (body.rest_keypoints[names.index("left_hip"), 2] + body.rest_keypoints[names.index("right_hip"), 2]) / 2
@@ -134,10 +145,13 @@ class GarmentSolver:
         self._knees = [labels.index("lowerleg01.L"), labels.index("lowerleg01.R")]
         self._knee_heads = body.rest_joints[self._knees].astype(np.float64)
         self._main_bone = weights.argmax(axis=1)
-        contact_weight = cfg.contact_weight * (1.0 - blend[self.contacts])
+        return blend
 
-        # Operators and the constant normal-equation matrix (directed edges, both ways round).
-        edges, cot = cotangent_edges(template, bundle.faces)
+    def _init_operators(self, faces: np.ndarray, contact_weight: np.ndarray) -> None:
+        """The constant normal-equation matrix, factorised, and the rotation-dependent operators
+        (over directed edges, both ways round)."""
+        cfg, template, count = self.cfg, self.template, len(self.template)
+        edges, cot = cotangent_edges(template, faces)
         source, target = np.concatenate([edges[:, 0], edges[:, 1]]), np.concatenate([edges[:, 1], edges[:, 0]])
         w = np.concatenate([cot, cot])
         rest_edges = template[source] - template[target]
@@ -169,11 +183,6 @@ class GarmentSolver:
         self._covariance = sp.csr_matrix((np.concatenate([weighted, -weighted]),
                                           (np.concatenate([stacked_rows, stacked_rows]), np.concatenate([np.repeat(source, 3), np.repeat(target, 3)]))),
                                          shape=(3 * count, count))
-
-        # Collisions: normals of the posed body from its faces.
-        self._body_faces = body.faces
-        face_ids = np.repeat(np.arange(len(body.faces)), 3)
-        self._vertex_faces = sp.csr_matrix((np.ones(face_ids.size), (body.faces.ravel(), face_ids)), shape=(len(body.rest_vertices), len(body.faces)))
 
     def _rotations(self, x: np.ndarray, rotations: np.ndarray) -> np.ndarray:
         """ARAP local step: (M, 3, 3) best rotations of each vertex's rest edges onto ``x``'s,
