@@ -21,25 +21,24 @@ from garmentkit.body.model import load_body_model
 from garmentkit.body2d import KEYPOINT_NAMES
 from garmentkit.config import load_config
 from garmentkit.errors import InputError
-from garmentkit.frontend.bridge import compare, render_photo
+from garmentkit.frontend.bridge import compare, make_generator, render_photo
 from garmentkit.frontend.calibration import fit_calibration
 from garmentkit.frontend.detect import Frontend
-from garmentkit.garment.bundle import load_garment
 
 TARGET = Path(__file__).resolve().parents[1] / "garmentkit" / "keypoint_calibration.py"
-YAW_RANGE = (-90.0, 90.0)
+ZOOM = (0.4, 1.2)  # from small people to cut-off ones
 
 
 def _collect(count: int, seed: int, garment: str) -> dict[str, np.ndarray]:
-    body, bundle = load_body_model(), load_garment(garment)
-    frontend = Frontend.from_config(load_config([f"garment={garment}"]))
-    index = [list(body.keypoint_names).index(n) for n in KEYPOINT_NAMES]
+    cfg = load_config([f"garment={garment}"])  # the synth stage's own pose, shape and camera distributions
+    generator, frontend = make_generator(cfg), Frontend.from_config(cfg)
+    index = [list(generator.body.keypoint_names).index(n) for n in KEYPOINT_NAMES]
     rng = np.random.default_rng(seed)
     rows = {"detected": [], "visibility": [], "projected": [], "height": [], "flipped": []}
-    for _ in tqdm(range(count), desc="render + detect", unit="photo"):
-        photo = render_photo(body, bundle, rng, yaw_range=YAW_RANGE)
+    for _ in tqdm(range(count), desc="render + detect", unit="photo", mininterval=5):
+        photo = render_photo(generator, rng, zoom=ZOOM)
         try:
-            result = frontend.run(photo.image, bundle.spec.segmentation_classes)
+            result = frontend.run(photo.image, generator.bundle.spec.segmentation_classes)
         except InputError:
             continue
         check = compare(result, photo, photo.keypoints[index])
@@ -89,7 +88,7 @@ def main() -> None:
     weights = np.where(better[:, None], fitted, selection).astype(np.float32)
     test = (third == 2) & clean
     before, after = _errors(selection, data, test), _errors(weights, data, test)
-    summary = (f"Fitted on {int((third == 0).sum())} renders (yaw {YAW_RANGE[0]:g}..{YAW_RANGE[1]:g} deg, garment {args.garment}, seed {args.seed}); "
+    summary = (f"Fitted on {int((third == 0).sum())} synth samples (zoom {ZOOM[0]:g}..{ZOOM[1]:g}, garment {args.garment}, seed {args.seed}); "
                f"kept where it helped on {int(choose.sum())}; tested on {int(test.sum())}: keypoint error, % of box height, median {np.median(before):.2f} -> {np.median(after):.2f}, "
                f"90th percentile {np.percentile(before, 90):.2f} -> {np.percentile(after, 90):.2f}.")
     print(summary)

@@ -7,11 +7,12 @@ from PIL import Image
 
 from garmentkit import body2d
 from garmentkit.config import load_config
-from garmentkit.errors import InputError
-from garmentkit.frontend.bridge import render_photo
+from garmentkit.errors import ConfigError, InputError
+from garmentkit.frontend.bridge import make_generator, render_photo
 from garmentkit.frontend.detect import Frontend
 from garmentkit.frontend.image_io import load_image, load_mask
-from garmentkit.garment.bundle import load_garment
+from garmentkit.plugins.hookspecs import hookimpl
+from garmentkit.plugins.manager import plugin_manager
 
 pytestmark = pytest.mark.slow
 CLASSES = ["upper_clothes"]
@@ -23,8 +24,10 @@ def frontend():
 
 
 @pytest.fixture(scope="module")
-def photo(body):
-    return render_photo(body, load_garment("tshirt"), np.random.default_rng(3), yaw_range=(-10, 10), height=(0.8, 0.8), shift=0.0)
+def photo():
+    generator = make_generator(load_config(["garment=tshirt", "synth.camera.yaw=[-10,10]", "synth.camera.roll=[0,0,0]",
+                                            "synth.pose.neck_twist=[-5,0,5]"]))  # facing the camera
+    return render_photo(generator, np.random.default_rng(3), zoom=(0.9, 0.9), shift=0.0)
 
 
 @pytest.fixture(scope="module")
@@ -97,13 +100,12 @@ def test_person_cut_off_at_the_edge(frontend, photo, truth):
 
 
 def test_people_choice_box_and_user_mask(tmp_path, frontend, photo, truth):
-    pair = np.concatenate([photo.image, photo.image[:, ::-1]], axis=1)  # two people side by side
-    result = frontend.run(pair, CLASSES)
-    assert len(result.people) == 2
-    with pytest.raises(InputError, match="2 people seen"):
+    pair = np.concatenate([photo.image, photo.image[:, ::-1]], axis=1)  # two (faceless: not counted) people
+    seen = len(frontend.run(pair, CLASSES).people)
+    with pytest.raises(InputError, match=f"{seen} people seen"):
         frontend.run(pair, CLASSES, person=5)
-    right = frontend.run(pair, CLASSES, box=(512, 0, 1024, 512))
-    assert right.keypoints[body2d.KP["nose"], 0] > 512
+    for box, right in (((512, 0, 1024, 512), True), ((0, 0, 512, 512), False)):
+        assert (frontend.run(pair, CLASSES, box=box).keypoints[body2d.KP["nose"], 0] > 512) == right
     Image.fromarray(photo.garment_mask.astype(np.uint8) * 255).save(tmp_path / "mask.png")
     mask = load_mask(tmp_path / "mask.png", photo.image.shape[:2])
     given = frontend.run(photo.image, CLASSES, mask=mask)
@@ -111,3 +113,30 @@ def test_people_choice_box_and_user_mask(tmp_path, frontend, photo, truth):
     assert (given.clothing_mask ^ photo.garment_mask).sum() < 0.03 * photo.garment_mask.sum()
     with pytest.raises(InputError, match="no person found inside --box"):
         frontend.run(np.zeros((300, 300, 3), np.uint8), CLASSES, box=(0, 0, 100, 100))
+
+
+class _WholePersonPlugin:
+    """A third-party clothing segmenter plugged in through the hook: all of the person is clothing."""
+
+    class Segmenter:
+        def segment(self, rgb, keypoints, visibility, person, classes):
+            return person.copy()
+
+    @hookimpl
+    def register_components(self, register):
+        register("clothing_segmenter", "whole_person", self.Segmenter)
+
+
+def test_plugin_segmenter_is_selected_by_config(photo):
+    manager = plugin_manager()
+    plugin = _WholePersonPlugin()
+    manager.register(plugin, name="test-whole-person")
+    try:
+        frontend = Frontend.from_config(load_config(["detect.clothing=whole_person"]))
+        result = frontend.run(photo.image, CLASSES)
+    finally:
+        manager.unregister(plugin)
+    assert result.clothing_source == "whole_person"
+    assert (result.clothing_mask == result.person_mask).mean() > 0.99
+    with pytest.raises(ConfigError, match="unknown clothing_segmenter 'whole_person'"):
+        Frontend.from_config(load_config(["detect.clothing=whole_person"]))

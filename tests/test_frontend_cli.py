@@ -71,6 +71,7 @@ def test_bad_options_are_one_clear_line(tmp_path):
     image = tmp_path / "blank.png"
     cv2.imwrite(str(image), np.zeros((64, 64, 3), np.uint8))
     for args, message in ((["--box", "1,2,3"], "four numbers"), (["--box", "5,5,1,1"], "must exceed"),
-                          (["--mask", str(tmp_path / "nope.png")], "image not found"), (["detect.resolution=7"], "detect.resolution")):
+                          (["--mask", str(tmp_path / "nope.png")], "image not found"), (["detect.resolution=7"], "detect.resolution"),
+                          (["detect.detector=nope"], "unknown detector 'nope' (registered: mediapipe)")):
         run = _detect(str(image), *args, home=tmp_path / "home")
         assert run.returncode != 0 and message in run.stderr and "Traceback" not in run.stderr, (args, run.stderr)

@@ -123,6 +123,10 @@ class Frontend:
     def run(self, image: np.ndarray, classes: Sequence[str], mask: np.ndarray | None = None,
             person: int | None = None, box: Sequence[float] | None = None) -> DetectionResult:
         """Detect on an (H, W, 3) uint8 RGB ``image``; ``mask`` is a user's (H, W) bool clothing mask."""
+        if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8 or min(image.shape[:2]) < 8:
+            raise InputError(f"expected an RGB uint8 image of at least 8 x 8 pixels, got {image.dtype} {image.shape}")
+        if mask is not None and mask.shape != image.shape[:2]:
+            raise InputError(f"clothing mask is {mask.shape[1]}x{mask.shape[0]} but the image is {image.shape[1]}x{image.shape[0]}")
         timings: dict[str, float] = {}
         start = time.perf_counter()
         first, people, index = self._choose(image, person, box)

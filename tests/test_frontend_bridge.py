@@ -1,0 +1,44 @@
+"""Synthetic-to-real bridge: the real detector on rendered photos with exact ground truth."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+from garmentkit.config import load_config
+from garmentkit.frontend.bridge import make_generator, measure, render_photo
+from garmentkit.frontend.detect import Frontend
+
+pytestmark = pytest.mark.slow
+FRONTAL = ["garment=tshirt", "synth.camera.yaw=[-45,45]"]
+
+
+@pytest.fixture(scope="module")
+def generator():
+    return make_generator(load_config(FRONTAL))
+
+
+def test_render_ground_truth_is_consistent(generator):
+    photo = render_photo(generator, np.random.default_rng(0), zoom=(0.9, 0.9), shift=0.0)
+    assert photo.image.shape == (512, 512, 3)
+    assert photo.garment_mask.sum() > 2000 and (photo.garment_mask <= photo.person_mask).all()
+    names = list(generator.body.keypoint_names)
+    xy = np.round(photo.keypoints[[names.index(n) for n in ("left_hip", "right_hip", "left_knee")]]).astype(int)
+    assert photo.person_mask[xy[:, 1], xy[:, 0]].all()  # projected keypoints fall on the rendered body
+    ys, xs = np.nonzero(photo.person_mask)
+    assert 0.6 * 512 < max(np.ptp(ys), np.ptp(xs)) < 0.95 * 512  # zoom 0.9 of the network crop's framing
+
+
+def test_detector_on_renders_within_bounds(generator):
+    cfg = load_config(FRONTAL)
+    two = Frontend.from_config(cfg)
+    report = measure(two, generator, count=12, seed=7, zoom=(0.3, 0.5), shift=0.3)
+    s = report.summary()
+    assert s["found"] == 12 and s["flipped"] <= 1
+    assert s["median_pct"] < 2.0 and s["p90_pct"] < 8.0  # % of the person's box height
+    assert s["median_iou"] > 0.8
+    assert s["median_pct"] < s["plain_median_pct"]  # the calibration moves keypoints towards the detector's
+    one = dataclasses.replace(two, settings=OmegaConf.merge(cfg.detect, {"second_pass": False}))
+    single = measure(one, generator, count=12, seed=7, zoom=(0.3, 0.5), shift=0.3).summary()
+    assert s["p90_pct"] <= single["p90_pct"] + 0.5  # the second pass does not make small people worse
