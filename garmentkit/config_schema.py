@@ -112,10 +112,6 @@ class SynthLegModeConfig:
     trail_knee: list[float] = _values(0.0, 3.0, 15.0)
     spine_flexion: list[float] = _values(0.0, 0.0, 0.0)
 
-    def __post_init__(self) -> None:
-        for name in ("lead_hip", "trail_hip", "lead_knee", "trail_knee", "spine_flexion"):
-            require_spec(getattr(self, name), f"synth.pose.<leg mode>.{name}", triangular=True)
-
 
 @dataclass
 class SynthArmModeConfig:
@@ -124,10 +120,6 @@ class SynthArmModeConfig:
     shoulder_raise: list[float] = _values(-38.0, -30.0, -15.0)
     shoulder_forward: list[float] = _values(-25.0, 5.0, 40.0)
     elbow_bend: list[float] = _values(0.0, 10.0, 100.0)
-
-    def __post_init__(self) -> None:
-        for name in ("shoulder_raise", "shoulder_forward", "elbow_bend"):
-            require_spec(getattr(self, name), f"synth.pose.<arm mode>.{name}", triangular=True)
 
 
 @dataclass
@@ -157,6 +149,11 @@ class SynthPoseConfig:
         for name in ("spine_flexion", "spine_side", "spine_twist", "neck_flexion", "neck_side", "neck_twist",
                      "clavicle_raise", "shoulder_twist", "hip_side", "hip_twist"):
             require_spec(getattr(self, name), f"synth.pose.{name}", triangular=True)
+        for modes, names in ((("down", "out", "raised"), ("shoulder_raise", "shoulder_forward", "elbow_bend")),
+                             (("standing", "walking", "crouching"), ("lead_hip", "trail_hip", "lead_knee", "trail_knee", "spine_flexion"))):
+            for mode in modes:
+                for name in names:
+                    require_spec(getattr(getattr(self, mode), name), f"synth.pose.{mode}.{name}", triangular=True)
         for name, modes in (("arm_modes", "down, out, raised"), ("leg_modes", "standing, walking, crouching")):
             weights = getattr(self, name)
             require(len(weights) == 3 and min(weights) >= 0 and sum(weights) > 0,

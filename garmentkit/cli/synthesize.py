@@ -12,8 +12,9 @@ from garmentkit.config import load_config
 def synthesize(overrides: list[str] = typer.Argument(None, help=OVERRIDES_HELP)) -> None:
     """Make the synthetic training set of a garment: sharded (s, ΔM, C) samples, resumable.
 
-    Example: `garmentkit synthesize garment=dress synth.num_samples=5000`; `synth=paper` for the
-    paper's 100,000 samples at 256 px; `synth.shards=0-49` makes a slice (one machine's share).
+    Example: `garmentkit synthesize garment=dress synth.num_samples=5000`.
+
+    `synth=paper`: the paper's 100,000 samples at 256 px. `synth.shards=0-49`: one machine's slice.
     """
     from garmentkit.synth.dataset import synthesize as run
 

@@ -83,7 +83,7 @@ def parse_shards(spec: str, count: int) -> list[int]:
         except ValueError:
             raise ConfigError(f"bad value for config key 'synth.shards': '{spec}' (use all, 7, 3-7 or 0-9,20-29)") from None
         if not 0 <= first <= last < count:
-            raise ConfigError(f"bad value for config key 'synth.shards': '{part.strip()}' is outside 0-{count - 1} ({count} shards)")
+            raise ConfigError(f"bad value for config key 'synth.shards': '{part.strip()}' is not a range within 0-{count - 1} ({count} shards)")
         chosen.update(range(first, last + 1))
     return sorted(chosen)
 
