@@ -19,7 +19,8 @@ from garmentkit.frontend.bridge import make_generator, measure
 from garmentkit.frontend.detect import Frontend
 
 #: Camera zoom relative to the network crop's framing (the person fills about 87 % of it at 1).
-FRAMINGS = {"small (zoom 0.3-0.5)": {"zoom": (0.3, 0.5), "shift": 0.3},
+FRAMINGS = {"tiny (zoom 0.15-0.25)": {"zoom": (0.15, 0.25), "shift": 0.35},
+            "small (zoom 0.3-0.5)": {"zoom": (0.3, 0.5), "shift": 0.3},
             "crop-like (zoom 0.75-1)": {"zoom": (0.75, 1.0), "shift": 0.1},
             "tight (zoom 1-1.25, cut off)": {"zoom": (1.0, 1.25), "shift": 0.1}}
 

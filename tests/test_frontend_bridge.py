@@ -33,12 +33,13 @@ def test_render_ground_truth_is_consistent(generator):
 def test_detector_on_renders_within_bounds(generator):
     cfg = load_config(FRONTAL)
     two = Frontend.from_config(cfg)
-    report = measure(two, generator, count=12, seed=7, zoom=(0.3, 0.5), shift=0.3)
-    s = report.summary()
+    tiny = {"zoom": (0.15, 0.25), "shift": 0.35}  # people 65-110 px tall in a 512 photo
+    s = measure(two, generator, count=12, seed=7, **tiny).summary()
     assert s["found"] == 12 and s["flipped"] <= 1
-    assert s["median_pct"] < 2.0 and s["p90_pct"] < 8.0  # % of the person's box height
-    assert s["median_iou"] > 0.8
+    assert s["median_pct"] < 2.0 and s["p90_pct"] < 5.0  # % of the person's box height
+    assert s["median_px256"] < 4.0  # pixels of the 256 network crop
+    assert s["median_iou"] > 0.85
     assert s["median_pct"] < s["plain_median_pct"]  # the calibration moves keypoints towards the detector's
     one = dataclasses.replace(two, settings=OmegaConf.merge(cfg.detect, {"second_pass": False}))
-    single = measure(one, generator, count=12, seed=7, zoom=(0.3, 0.5), shift=0.3).summary()
-    assert s["p90_pct"] <= single["p90_pct"] + 0.5  # the second pass does not make small people worse
+    single = measure(one, generator, count=12, seed=7, **tiny).summary()
+    assert s["p90_pct"] <= single["p90_pct"] + 0.3  # the second pass does not make small people worse
