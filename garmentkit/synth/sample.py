@@ -27,10 +27,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
+from omegaconf import OmegaConf
 
 from garmentkit import body2d
 from garmentkit.body.model import PART_NAMES, BodyModel
 from garmentkit.camera import Camera, project, rotation_matrix, to_camera, to_pixels
+from garmentkit.config_schema import SynthConfig
 from garmentkit.errors import BundleError
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.geometry import MeshQuery
@@ -73,11 +75,13 @@ class SampleGenerator:
     """Everything that stays fixed while samples of one garment are made."""
 
     def __init__(self, bundle: GarmentBundle, body: BodyModel, cfg) -> None:
-        self.bundle, self.body, self.synth = bundle, body, cfg.synth
-        self.solver = GarmentSolver(bundle, body, cfg.synth.solver)
-        self.shapes = ShapeSampler(body, cfg.synth.shape)
-        self.poses = PoseSampler(body, cfg.synth.pose)
-        self.cameras = CameraSampler(cfg.synth.camera, cfg.detect.crop_padding)
+        # plain dataclasses (from a typed or an untyped config): far faster attribute access per draw
+        synth = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(SynthConfig), cfg.synth))
+        self.bundle, self.body, self.synth = bundle, body, synth
+        self.solver = GarmentSolver(bundle, body, synth.solver)
+        self.shapes = ShapeSampler(body, synth.shape)
+        self.poses = PoseSampler(body, synth.pose)
+        self.cameras = CameraSampler(synth.camera, cfg.detect.crop_padding)
         names = list(body.keypoint_names)
         binding = bundle.binding
         if list(binding.keypoint_names) != names:
