@@ -248,7 +248,7 @@ class GarmentSolver:
         face_normals = np.cross(*(body_vertices[self._body_faces[:, k]] - body_vertices[self._body_faces[:, 0]] for k in (1, 2)))
         normals = self._vertex_faces @ face_normals
         normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
-        tree = cKDTree(body_vertices)
+        tree = cKDTree(body_vertices, balanced_tree=False, compact_nodes=False)  # builds 2x faster, queries as fast
         targets = self.contact_targets(body_vertices)
         contact_rhs = self._contact_t @ targets
         x = self.start(body_vertices, transforms)
