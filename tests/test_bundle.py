@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
+from garmentkit import body2d
 from garmentkit.errors import BundleError, InputError
 from garmentkit.garment.bundle import GarmentSpec, load_bundle, write_bundle
 from garmentkit.garment.derive import anchor_weights, bind_garment
@@ -43,7 +44,7 @@ def test_region_anchor_reproduces_the_contact_centroid(body, top_binding):
     points = np.einsum("cv,cvd->cd", binding.contact_body_barycentric, body.rest_vertices[faces])
     for region, name in enumerate(binding.region_names):
         centroid = points[binding.contact_region == region].mean(axis=0)
-        anchor = binding.region_keypoint_weights[region] @ body.rest_keypoints
+        anchor = binding.region_keypoint_weights[region] @ body2d.body_keypoints_3d(body.rest_keypoints, body.keypoint_names)
         assert np.linalg.norm(anchor - centroid) < 0.01, name
         assert binding.region_keypoint_weights[region].sum() == pytest.approx(1.0, abs=1e-5)
 

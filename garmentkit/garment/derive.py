@@ -2,13 +2,15 @@
 
 import numpy as np
 
+from garmentkit import body2d
 from garmentkit.body.model import PART_NAMES, BodyModel
 from garmentkit.errors import InputError
 from garmentkit.garment.binding import GarmentBinding
 from garmentkit.geometry import MeshQuery
 
-#: Keypoints an anchor on each body part may use: the part's own joints plus enough others to span
-#: 3D, so a region centroid is an exact affine combination in the canonical pose.
+#: Keypoints (``body2d.KEYPOINT_NAMES``, the detector's convention) an anchor on each body part may
+#: use: the part's own joints plus enough others to span 3D, so a region centroid is an exact affine
+#: combination in the canonical pose.
 _TRUNK = ["left_shoulder", "right_shoulder", "left_hip", "right_hip", "nose"]
 _ANCHOR_KEYPOINTS: dict[str, list[str]] = {
     "head": _TRUNK, "neck": _TRUNK, "torso": _TRUNK, "pelvis": _TRUNK + ["left_knee", "right_knee"],
@@ -24,8 +26,8 @@ _ANCHOR_KEYPOINTS: dict[str, list[str]] = {
     "thigh_r": ["right_hip", "right_knee", "left_hip", "right_shoulder"],
     "calf_l": ["left_knee", "left_ankle", "left_hip", "left_heel"],
     "calf_r": ["right_knee", "right_ankle", "right_hip", "right_heel"],
-    "foot_l": ["left_ankle", "left_heel", "left_big_toe", "left_small_toe"],
-    "foot_r": ["right_ankle", "right_heel", "right_big_toe", "right_small_toe"],
+    "foot_l": ["left_ankle", "left_heel", "left_big_toe", "left_knee"],
+    "foot_r": ["right_ankle", "right_heel", "right_big_toe", "right_knee"],
 }
 MIN_REGION_CONTACTS = 3
 #: Share of a garment's vertices that must lie over a body region for it to count as covered.
@@ -75,7 +77,8 @@ def bind_garment(vertices: np.ndarray, body: BodyModel, contact_threshold: float
             f"(closest is {near.distance.min() * 1000:.0f} mm): it is not on the body"
         )
     region_names, region_of_contact, region_weights = [], np.zeros(len(contact), dtype=np.int64), []
-    keypoint_names = list(body.keypoint_names)
+    keypoint_names = list(body2d.KEYPOINT_NAMES)
+    keypoints = body2d.body_keypoints_3d(body.rest_keypoints, body.keypoint_names)
     for part_id in np.unique(parts[contact]):
         members = parts[contact] == part_id
         if members.sum() < MIN_REGION_CONTACTS:
@@ -85,7 +88,7 @@ def bind_garment(vertices: np.ndarray, body: BodyModel, contact_threshold: float
         centroid = near.points[contact[members]].mean(axis=0)
         region_of_contact[members] = len(region_names)
         region_names.append(part)
-        region_weights.append(anchor_weights(centroid, body.rest_keypoints, keypoint_names, _ANCHOR_KEYPOINTS[part]))
+        region_weights.append(anchor_weights(centroid, keypoints, keypoint_names, _ANCHOR_KEYPOINTS[part]))
     keep = region_of_contact >= 0
     contact, region_of_contact = contact[keep], region_of_contact[keep]
     if len(contact) == 0:

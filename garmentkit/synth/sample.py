@@ -84,8 +84,8 @@ class SampleGenerator:
         self.cameras = CameraSampler(synth.camera, cfg.detect.crop_padding)
         names = list(body.keypoint_names)
         binding = bundle.binding
-        if list(binding.keypoint_names) != names:
-            raise BundleError(f"garment '{bundle.name}' was bound to other keypoints than body model '{body.name}' has; re-derive it")
+        if list(binding.keypoint_names) != list(body2d.KEYPOINT_NAMES):
+            raise BundleError(f"garment '{bundle.name}' was bound to other keypoints than {body2d.__name__}.KEYPOINT_NAMES; re-derive it")
         self._anchor_weights = binding.region_keypoint_weights.astype(np.float32)
         self._regions = list(binding.regions().values())
         self._face_parts = body.vertex_parts[body.faces[:, 0]]
@@ -139,9 +139,9 @@ class SampleGenerator:
         behind = scene.cast(garment - forward * VISIBILITY_OFFSET, -forward)
 
         selected = body2d.body_keypoints_3d(keypoints, list(self.body.keypoint_names))  # detector convention
-        uv = project(torch.from_numpy(np.concatenate([garment, keypoints, selected]))[None], camera)[0]
-        garment_uv, keypoint_uv = uv[: len(garment)].numpy(), uv[len(garment):len(garment) + len(keypoints)].numpy()
-        pixels = to_pixels(uv[len(garment) + len(keypoints):], resolution).numpy()
+        uv = project(torch.from_numpy(np.concatenate([garment, selected]))[None], camera)[0]
+        garment_uv, keypoint_uv = uv[: len(garment)].numpy(), uv[len(garment):].numpy()
+        pixels = to_pixels(uv[len(garment):], resolution).numpy()
 
         arrays = {
             "keypoints": pixels.astype(np.float32),
