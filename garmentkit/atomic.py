@@ -31,3 +31,14 @@ def write_atomic(target: Path, writer: Callable[[Path], None]) -> None:
 def write_text_atomic(target: Path, text: str) -> None:
     """Write ``text`` to ``target`` atomically."""
     write_atomic(target, lambda p: p.write_text(text))
+
+
+def write_png(target: Path, image) -> Path:
+    """Write a BGR ``uint8`` image (numpy) as a PNG atomically."""
+    import cv2
+
+    ok, data = cv2.imencode(".png", image)
+    if not ok:
+        raise OSError(f"could not encode a PNG for {target}")
+    write_atomic(Path(target), lambda tmp: tmp.write_bytes(data.tobytes()))
+    return Path(target)

@@ -30,9 +30,9 @@ def detect(
 ) -> None:
     """Find the person and their garment (the `garment=` bundle's segmentation classes) in a photo;
     write a diagnostic PNG and a JSON of keypoints, crop transform, people count, mask areas, timings."""
-    from garmentkit.atomic import write_text_atomic
+    from garmentkit.atomic import write_png, write_text_atomic
     from garmentkit.frontend.detect import Frontend
-    from garmentkit.frontend.diagnostic import diagnostic_image, write_png
+    from garmentkit.frontend.diagnostic import diagnostic_image
     from garmentkit.frontend.image_io import load_image, load_mask
     from garmentkit.garment.bundle import load_garment
 

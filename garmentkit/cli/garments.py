@@ -36,16 +36,17 @@ def show_garment(
     out: Path = typer.Option(None, "--out", help="Preview PNG path [default: <output_dir>/garments/NAME.png]."),
 ) -> None:
     """Print a garment's summary and write its preview (front and side on the body)."""
+    from garmentkit.atomic import write_png
     from garmentkit.body.model import load_body_model
     from garmentkit.garment.bundle import load_garment
-    from garmentkit.garment.preview import preview_image, write_preview
+    from garmentkit.garment.preview import preview_image
     from garmentkit.garment.summary import summarize
 
     cfg = load_config(overrides or [])
     bundle = load_garment(name)
     body = load_body_model(cfg.body.model)
     target = out or Path(cfg.output_dir) / "garments" / f"{name}.png"
-    write_preview(target, preview_image(bundle.vertices, bundle.faces, bundle.binding, body, title=name))
+    write_png(target, preview_image(bundle.vertices, bundle.faces, bundle.binding, body, title=name))
     typer.echo(summarize(bundle))
     typer.echo(f"preview     {target}")
 

@@ -35,7 +35,7 @@ def preview_synth(
     out: Path = typer.Option(None, "--out", help="PNG path [default: <output_dir>/synth/preview-GARMENT.png]."),
 ) -> None:
     """Draw the first samples of a garment's data set: input s, garment on it, 3D views."""
-    from garmentkit.garment.preview import write_preview
+    from garmentkit.atomic import write_png
     from garmentkit.synth.dataset import build_generator, sample_rngs
     from garmentkit.synth.preview import preview_grid
 
@@ -45,7 +45,7 @@ def preview_synth(
     title = f"{cfg.garment}: first {count} samples of shard 0 (seed {cfg.seed}, {cfg.synth.resolution} px input)"
     image = preview_grid(samples, generator.body.faces, generator.bundle.faces, title)
     target = out or Path(cfg.output_dir) / "synth" / f"preview-{cfg.garment}.png"
-    write_preview(target, image)
+    write_png(target, image)
     typer.echo(f"preview     {target}")
 
 

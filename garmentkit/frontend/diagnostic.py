@@ -1,13 +1,11 @@
 """The diagnostic picture of one detection: photo with people, crop and skeleton; the crop with the
 person mask, clothing mask and its boundary; the network input (``body2d.encode`` + ``preview``)."""
 
-from pathlib import Path
 
 import cv2
 import numpy as np
 
 from garmentkit import body2d
-from garmentkit.atomic import write_atomic
 from garmentkit.frontend.detect import DetectionResult
 from garmentkit.frontend.passes import SEEN
 
@@ -81,12 +79,3 @@ def diagnostic_image(rgb: np.ndarray, result: DetectionResult, title: str) -> np
     for row, text in enumerate(lines):
         cv2.putText(header, text, (8, 20 + 22 * row), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
     return np.concatenate([header, panels], axis=0)
-
-
-def write_png(path: Path, image: np.ndarray) -> Path:
-    """Write a BGR image as PNG atomically (without importing the 3D preview's torch stack)."""
-    ok, data = cv2.imencode(".png", image)
-    if not ok:
-        raise OSError(f"could not encode {path}")
-    write_atomic(Path(path), lambda tmp: tmp.write_bytes(data.tobytes()))
-    return Path(path)

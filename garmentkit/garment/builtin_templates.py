@@ -28,14 +28,23 @@ import trimesh
 from scipy.interpolate import RegularGridInterpolator
 from scipy.spatial import ConvexHull
 
+from garmentkit.atomic import write_png
 from garmentkit.body.model import PART_NAMES, BodyModel
+from garmentkit.config_schema import GarmentBuildConfig
 from garmentkit.errors import ConfigError
 from garmentkit.garment.bundle import PREVIEW_FILE, GarmentSpec, write_bundle
+from garmentkit.garment.cutting import (
+    Field,
+    boundary_loops,
+    connected_side,
+    cut_away,
+    face_edges,
+    neck_field,
+    plane_field,
+    smooth,
+)
 from garmentkit.garment.derive import bind_garment, infer_kind
-from garmentkit.garment.preview import preview_image, write_preview
-from garmentkit.config_schema import GarmentBuildConfig
-from garmentkit.garment.cutting import (Field, boundary_loops, connected_side, cut_away, face_edges, neck_field,
-                                        plane_field, smooth)
+from garmentkit.garment.preview import preview_image
 from garmentkit.geometry import MeshQuery
 
 #: Body parts whose cross-sections a draped torso or skirt hangs around (not the arms).
@@ -364,5 +373,5 @@ def write_generated_bundle(recipe: GarmentRecipe, target: Path, body: BodyModel,
                 "ease_m": build.ease_m, "contact_threshold_m": build.contact_threshold_m},
     )
     with tempfile.TemporaryDirectory() as tmp:
-        preview = write_preview(Path(tmp) / PREVIEW_FILE, preview_image(vertices, faces, binding, body, title=target.name))
+        preview = write_png(Path(tmp) / PREVIEW_FILE, preview_image(vertices, faces, binding, body, title=target.name))
         return write_bundle(target, spec, vertices, faces, binding, extra_files={spec.preview: preview})

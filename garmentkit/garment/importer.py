@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig
 
+from garmentkit.atomic import write_png
 from garmentkit.body.model import BodyModel, load_body_model
 from garmentkit.errors import InputError
 from garmentkit.garment.align import SCALE_SLACK, UNITS, Placement, fit_similarity, fit_to_body, median_distance, place
@@ -22,7 +23,7 @@ from garmentkit.garment.derive import bind_garment, infer_kind
 from garmentkit.garment.hems import free_hems
 from garmentkit.garment.obj_input import ObjMesh, decimate, read_obj, submesh
 from garmentkit.garment.parts import choose_part, split_parts
-from garmentkit.garment.preview import preview_image, write_preview
+from garmentkit.garment.preview import preview_image
 from garmentkit.geometry import MeshQuery
 from garmentkit.paths import user_garments_dir
 from garmentkit.plugins.registry import garment_entries
@@ -155,6 +156,6 @@ def import_garment(path: Path, options: ImportOptions, cfg: DictConfig) -> Impor
                        description=f"imported from {path.name}" + (f" (part {index})" if index is not None else ""),
                        source=source)
     with tempfile.TemporaryDirectory() as tmp:
-        preview = write_preview(Path(tmp) / PREVIEW_FILE, preview_image(vertices, garment.faces, binding, body, title=name))
+        preview = write_png(Path(tmp) / PREVIEW_FILE, preview_image(vertices, garment.faces, binding, body, title=name))
         write_bundle(target, spec, vertices, garment.faces, binding, extra_files={PREVIEW_FILE: preview})
     return ImportResult(load_bundle(target), target / PREVIEW_FILE, notes)

@@ -1,11 +1,8 @@
 """Preview picture of a garment on the canonical body: front and side, contacts marked."""
 
-from pathlib import Path
-
 import cv2
 import numpy as np
 
-from garmentkit.atomic import atomic_path
 from garmentkit.body.model import BodyModel
 from garmentkit.garment.binding import GarmentBinding
 from garmentkit.render.raycast import Mesh, project, render
@@ -40,11 +37,3 @@ def preview_image(vertices: np.ndarray, faces: np.ndarray, binding: GarmentBindi
         cv2.circle(legend, (x + 5, y - 5), 5, REGION_COLORS[i % len(REGION_COLORS)], -1)
         cv2.putText(legend, f"contact: {name}", (x + 16, y), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
     return np.concatenate([legend, image], axis=0)
-
-
-def write_preview(path: Path, image: np.ndarray) -> Path:
-    """Write a BGR image as PNG atomically."""
-    with atomic_path(Path(path)) as tmp:
-        if not cv2.imwrite(str(tmp), image):
-            raise OSError(f"could not write {path}")
-    return Path(path)
