@@ -37,6 +37,7 @@ from garmentkit.errors import BundleError
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.geometry import MeshQuery
 from garmentkit.render.raycast import Mesh, Scene, weak_perspective_rays
+from garmentkit.synth.body_surface import face_parts, reduced_faces
 from garmentkit.synth.samplers import CameraSampler, PoseSampler, ShapeSampler
 from garmentkit.synth.solver import GarmentSolver
 
@@ -88,7 +89,8 @@ class SampleGenerator:
             raise BundleError(f"garment '{bundle.name}' was bound to other keypoints than {body2d.__name__}.KEYPOINT_NAMES; re-derive it")
         self._anchor_weights = binding.region_keypoint_weights.astype(np.float32)
         self._regions = list(binding.regions().values())
-        self._face_parts = body.vertex_parts[body.faces[:, 0]]
+        self._surface = reduced_faces(body)  # ray casting only; collisions and checks use the full body
+        self._face_parts = face_parts(body, self._surface)
         selected = body2d.body_keypoints_3d(body.rest_keypoints, names)
         depth = MeshQuery(body.rest_vertices, body.faces).closest(selected).distance
         self._kp_tolerance = 2.0 * depth + 0.03  # how far behind the surface in front a joint may lie
@@ -132,7 +134,7 @@ class SampleGenerator:
         camera = self._camera(rng, np.concatenate([body_vertices, garment]))
         resolution = self.synth.resolution
 
-        scene = Scene([Mesh(body_vertices, self.body.faces), Mesh(garment, self.bundle.faces)])
+        scene = Scene([Mesh(body_vertices, self._surface), Mesh(garment, self.bundle.faces)])
         origins, forward = weak_perspective_rays(rotation_matrix(camera.euler)[0].numpy(), float(camera.scale[0]),
                                                  camera.translation[0].numpy(), resolution)
         mesh_id = scene.cast(origins, forward).mesh_id.reshape(resolution, resolution)
