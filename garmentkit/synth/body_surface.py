@@ -6,6 +6,8 @@ the nearest original vertex, so the faces index the body's own vertices: every p
 reduced surface as ``Mesh(posed_vertices, faces)``, with no per-sample remeshing.
 """
 
+from functools import cache
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -23,9 +25,10 @@ def face_parts(body: BodyModel, faces: np.ndarray) -> np.ndarray:
     return body.vertex_parts[faces[:, 0]]
 
 
+@cache
 def reduced_faces(body: BodyModel, share: float = KEPT_SHARE) -> np.ndarray:
     """(F', 3) faces over the canonical body's vertices: ``COARSE_PARTS`` decimated to ``share``
-    of their triangles, the rest kept as they are (the seams between them stay in place)."""
+    of their triangles, the rest kept as they are (the seams between them stay in place). Cached per body; do not modify."""
     o3d = open3d()
     faces = np.asarray(body.faces, np.int64)
     coarse = np.isin(face_parts(body, faces), [PART_NAMES.index(p) for p in COARSE_PARTS])

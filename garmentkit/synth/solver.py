@@ -14,7 +14,8 @@ Minimises ``E = E_c + λ_r E_r + λ_s E_s`` plus a collision term, by local/glob
   projection outside the body (itself when outside), so the term vanishes on collision-free
   vertices; the result is finally projected outside the body with ``collision_margin_m``.
   Distances come from the nearest posed body vertex and its normal (a KD-tree; 10x cheaper than
-  exact point-to-triangle queries and within about a millimetre of them on this dense body).
+  exact point-to-triangle queries and within about a millimetre of them on this dense body), over
+  the vertices of ``body_surface.reduced_faces`` (a third of the body's; head, hands and feet thinned).
 
 Skirts and dresses: from just above the hips down (over ``skirt_blend_m``) their skinning weights
 move onto one leg per sample, the front of the skirt onto the leg further forward and the back onto
@@ -35,6 +36,7 @@ from scipy.spatial import cKDTree
 from garmentkit.body.model import BodyModel, part_of_bone
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.geometry import MeshQuery
+from garmentkit.synth.body_surface import reduced_faces
 
 #: Garment kinds whose lower part hangs from the hips as one tube.
 SKIRT_KINDS = ("dress", "skirt", "top")
@@ -110,10 +112,12 @@ class GarmentSolver:
         blend = self._init_skinning(bundle, body)
         self._init_operators(bundle.faces, cfg.contact_weight * (1.0 - blend[self.contacts]))
 
-        # Collisions: normals of the posed body from its faces.
-        self._body_faces = body.faces
-        face_ids = np.repeat(np.arange(len(body.faces)), 3)
-        self._vertex_faces = sp.csr_matrix((np.ones(face_ids.size), (body.faces.ravel(), face_ids)), shape=(len(body.rest_vertices), len(body.faces)))
+        # Collisions: the vertices of the lighter ray-casting surface, normals from its faces.
+        surface = reduced_faces(body)
+        self._collision_ids, local = np.unique(surface, return_inverse=True)
+        self._collision_faces = local.reshape(surface.shape)
+        face_ids = np.repeat(np.arange(len(surface)), 3)
+        self._vertex_faces = sp.csr_matrix((np.ones(face_ids.size), (local.ravel(), face_ids)), shape=(len(self._collision_ids), len(surface)))
 
     def _init_skinning(self, bundle: GarmentBundle, body: BodyModel) -> np.ndarray:
         """Skinning matrices; returns each vertex's skirt ``blend`` (0 where the binding's weights hold).
@@ -192,11 +196,10 @@ class GarmentSolver:
         part of deformations"; warm-started it needs a step or two, several times cheaper than SVDs)."""
         target = (self._covariance @ x).reshape(-1, 3, 3).transpose(0, 2, 1)  # its rotational part is wanted
         for _ in range(ROTATION_STEPS):
-            r, a = rotations, target
-            omega = np.stack([(r[:, 1] * a[:, 2] - r[:, 2] * a[:, 1]).sum(1),
-                              (r[:, 2] * a[:, 0] - r[:, 0] * a[:, 2]).sum(1),
-                              (r[:, 0] * a[:, 1] - r[:, 1] * a[:, 0]).sum(1)], axis=1)
-            omega /= (np.abs((r * a).sum(axis=(1, 2))) + 1e-12)[:, None]
+            # ω = Σ_i r_i × a_i over the rows (cross terms of r aᵀ), over |tr(r aᵀ)|
+            products = (rotations @ target.transpose(0, 2, 1)).reshape(-1, 9)
+            omega = products[:, [5, 6, 1]] - products[:, [7, 2, 3]]
+            omega /= (np.abs(products[:, 0] + products[:, 4] + products[:, 8]) + 1e-12)[:, None]
             rotations = _rodrigues(omega) @ rotations
         return rotations
 
@@ -245,14 +248,15 @@ class GarmentSolver:
         cfg = self.cfg
         body_vertices = np.asarray(body_vertices, np.float64)
         transforms = np.asarray(transforms, np.float64)
-        face_normals = np.cross(*(body_vertices[self._body_faces[:, k]] - body_vertices[self._body_faces[:, 0]] for k in (1, 2)))
+        near = body_vertices[self._collision_ids]
+        face_normals = np.cross(*(near[self._collision_faces[:, k]] - near[self._collision_faces[:, 0]] for k in (1, 2)))
         normals = self._vertex_faces @ face_normals
         normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
-        tree = cKDTree(body_vertices, balanced_tree=False, compact_nodes=False)  # builds 2x faster, queries as fast
+        tree = cKDTree(near, leafsize=32, balanced_tree=False, compact_nodes=False)  # unbalanced: builds 2x faster, queries as fast
         targets = self.contact_targets(body_vertices)
         contact_rhs = self._contact_t @ targets
         x = self.start(body_vertices, transforms)
-        planes = self._collision_planes(x, tree, body_vertices, normals)
+        planes = self._collision_planes(x, tree, near, normals)
         rotations = transforms[self._main_bone, :3, :3]  # each vertex starts from its main bone's rotation
         for _ in range(cfg.iterations):
             rotations = self._rotations(x, rotations)
@@ -260,7 +264,7 @@ class GarmentSolver:
             rhs = contact_rhs + self._rotation_rhs @ stacked + cfg.collision_weight * self._project(x, planes)
             x = self._factor.solve(rhs)
         for _ in range(FINAL_PROJECTIONS):  # nearest body points may have changed: look again
-            x = self._project(x, self._collision_planes(x, tree, body_vertices, normals))
+            x = self._project(x, self._collision_planes(x, tree, near, normals))
         return Deformation(vertices=x.astype(np.float32), contact_targets=targets.astype(np.float32))
 
 
