@@ -32,11 +32,13 @@ STAGES = {
 
 def end_to_end(overrides: list[str], samples: int) -> float:
     """Samples/s of the real command path, from the first finished shard on (so worker start-up
-    and first-call costs are left out)."""
+    and first-call costs are left out). Whole shards only, as many per worker, so no worker idles at
+    the end."""
     with tempfile.TemporaryDirectory() as folder:
-        per = max(1, samples // 12)
         workers = load_config(overrides).synth.workers
-        cfg = load_config([*overrides, f"synth.dir={folder}", f"synth.num_samples={samples + per * workers}",
+        shards = 6 * workers
+        per = max(1, samples // shards)
+        cfg = load_config([*overrides, f"synth.dir={folder}", f"synth.num_samples={per * (shards + workers)}",
                            f"synth.samples_per_shard={per}"])
         stamps: list[tuple[float, int]] = []
         synthesize(cfg, progress=False, on_shard=lambda count: stamps.append((time.perf_counter(), count)))

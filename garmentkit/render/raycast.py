@@ -3,7 +3,7 @@
 Cameras look along a view direction in the canonical frame (Z up). ``render`` takes a view by its
 yaw in degrees: 0 looks at the body's front (from -Y towards +Y), 90 at the body's left side.
 ``weak_perspective_rays`` gives the pixel rays of a ``garmentkit.camera`` crop, and ``Scene`` casts
-any rays (visibility of points, masks), one BVH per mesh so queries can skip meshes.
+any rays (visibility of points, masks), into some of its meshes only if asked.
 """
 
 from dataclasses import dataclass
@@ -53,37 +53,48 @@ class Hits:
     normals: np.ndarray  # (N, 3) float32 flat normal of the hit triangle
 
 
+#: How far past a skipped mesh's hit a ray goes on, metres.
+SKIP = 1e-4
+
+
 class Scene:
-    """Meshes to ray cast, each in its own open3d BVH so a query may look at some of them only."""
+    """Meshes to ray cast, all in one open3d BVH (one traversal per ray); a query may look at some of
+    them only (rays go on past the others)."""
 
     def __init__(self, meshes: list[Mesh]) -> None:
         o3d = open3d()
         self.meshes = meshes
-        self._scenes = []
+        self._scene = o3d.t.geometry.RaycastingScene()
         for mesh in meshes:
-            scene = o3d.t.geometry.RaycastingScene()
-            scene.add_triangles(o3d.core.Tensor(np.asarray(mesh.vertices, np.float32)),
-                                o3d.core.Tensor(np.asarray(mesh.faces, np.uint32)))
-            self._scenes.append(scene)
+            self._scene.add_triangles(o3d.core.Tensor(np.asarray(mesh.vertices, np.float32)),
+                                      o3d.core.Tensor(np.asarray(mesh.faces, np.uint32)))
 
     def cast(self, origins: np.ndarray, direction: np.ndarray, only: tuple[int, ...] | None = None) -> Hits:
         """Cast rays from ``origins`` (N, 3) along ``direction`` ((3,) or (N, 3)) into the meshes
         ``only`` (all by default)."""
-        o3d = open3d()
         directions = np.broadcast_to(np.asarray(direction, np.float32), origins.shape)
-        rays = o3d.core.Tensor(np.concatenate([origins, directions], axis=-1).astype(np.float32))
-        count = len(origins)
-        hits = Hits(np.full(count, np.inf, np.float32), np.full(count, -1, np.int64),
-                    np.full(count, -1, np.int64), np.zeros((count, 3), np.float32))
-        for i in range(len(self.meshes)) if only is None else only:
-            hit = self._scenes[i].cast_rays(rays)
-            depth = hit["t_hit"].numpy()
-            closer = depth < hits.depth
-            hits.depth[closer] = depth[closer]
-            hits.mesh_id[closer] = i
-            hits.triangle_id[closer] = hit["primitive_ids"].numpy()[closer]
-            hits.normals[closer] = hit["primitive_normals"].numpy()[closer]
+        hits = self._first(origins, directions)
+        if only is None:
+            return hits
+        todo = np.flatnonzero((hits.mesh_id >= 0) & ~np.isin(hits.mesh_id, only))
+        while todo.size:  # a hit on another mesh: go on from just past it
+            travelled = hits.depth[todo] + SKIP
+            again = self._first(origins[todo] + directions[todo] * travelled[:, None], directions[todo])
+            hits.depth[todo] = again.depth + travelled
+            hits.mesh_id[todo], hits.triangle_id[todo], hits.normals[todo] = again.mesh_id, again.triangle_id, again.normals
+            todo = todo[(again.mesh_id >= 0) & ~np.isin(again.mesh_id, only)]
         return hits
+
+    def _first(self, origins: np.ndarray, directions: np.ndarray) -> Hits:
+        """First hit of each ray on any mesh."""
+        o3d = open3d()
+        rays = o3d.core.Tensor(np.concatenate([origins, directions], axis=-1).astype(np.float32))
+        hit = self._scene.cast_rays(rays)
+        depth = hit["t_hit"].numpy()
+        found = np.isfinite(depth)
+        return Hits(depth, np.where(found, hit["geometry_ids"].numpy().astype(np.int64), -1),
+                    np.where(found, hit["primitive_ids"].numpy().astype(np.int64), -1),
+                    np.where(found[:, None], hit["primitive_normals"].numpy(), 0).astype(np.float32))
 
 
 def shade(hits: Hits, forward: np.ndarray, colors: list[tuple[float, float, float]], size: int,

@@ -37,7 +37,7 @@ from garmentkit.errors import BundleError
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.geometry import MeshQuery
 from garmentkit.render.raycast import Mesh, Scene, weak_perspective_rays
-from garmentkit.synth.body_surface import face_parts, reduced_faces
+from garmentkit.synth.body_surface import RAYCAST_SHARE, face_parts, reduced_faces
 from garmentkit.synth.samplers import CameraSampler, PoseSampler, ShapeSampler
 from garmentkit.synth.solver import GarmentSolver
 
@@ -89,7 +89,7 @@ class SampleGenerator:
             raise BundleError(f"garment '{bundle.name}' was bound to other keypoints than {body2d.__name__}.KEYPOINT_NAMES; re-derive it")
         self._anchor_weights = binding.region_keypoint_weights.astype(np.float32)
         self._regions = list(binding.regions().values())
-        self._surface = reduced_faces(body)  # ray casting only; collisions and checks use the full body
+        self._surface = reduced_faces(body, RAYCAST_SHARE)  # ray casting only
         self._face_parts = face_parts(body, self._surface)
         selected = body2d.body_keypoints_3d(body.rest_keypoints, names)
         depth = MeshQuery(body.rest_vertices, body.faces).closest(selected).distance
