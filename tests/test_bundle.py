@@ -4,12 +4,15 @@ import shutil
 
 import numpy as np
 import pytest
+import torch
 import yaml
 
 from garmentkit import body2d
 from garmentkit.errors import BundleError, InputError
 from garmentkit.garment.bundle import GarmentSpec, load_bundle, write_bundle
+from garmentkit.config_schema import SynthPoseConfig
 from garmentkit.garment.derive import anchor_weights, bind_garment
+from garmentkit.synth.samplers import PoseSampler
 
 
 @pytest.fixture(scope="module")
@@ -37,25 +40,32 @@ def test_binding_contacts_touch_the_body_and_skinning_is_normalised(body, tights
     assert top_bone.endswith(".L")
 
 
-def test_region_anchor_reproduces_the_contact_centroid(body, top_binding):
-    """The affine keypoint weights give back each region's canonical body-contact centroid."""
+def test_region_anchors_follow_the_contact_centroid_in_new_poses(body, top_binding):
+    """The affine keypoint weights track each region's body-contact centroid in poses not fitted on."""
     binding = top_binding
-    faces = body.faces[binding.contact_body_faces]
-    points = np.einsum("cv,cvd->cd", binding.contact_body_barycentric, body.rest_vertices[faces])
+    sampler = PoseSampler(body, SynthPoseConfig())
+    rng = np.random.default_rng(123)
+    angles = np.stack([sampler.sample(rng) for _ in range(16)])
+    with torch.no_grad():
+        state = body.forward(sampler.transforms(angles))
+    keypoints = body2d.body_keypoints_3d(state.keypoints.numpy(), body.keypoint_names)
+    corners = state.vertices.numpy()[:, body.faces[binding.contact_body_faces]]
+    points = np.einsum("cv,pcvd->pcd", binding.contact_body_barycentric, corners)
     for region, name in enumerate(binding.region_names):
-        centroid = points[binding.contact_region == region].mean(axis=0)
-        anchor = binding.region_keypoint_weights[region] @ body2d.body_keypoints_3d(body.rest_keypoints, body.keypoint_names)
-        assert np.linalg.norm(anchor - centroid) < 0.01, name
+        centroid = points[:, binding.contact_region == region].mean(axis=1)
+        anchor = np.einsum("k,pkd->pd", binding.region_keypoint_weights[region], keypoints)
+        error = np.linalg.norm(anchor - centroid, axis=1)
+        assert np.median(error) < 0.03 and error.max() < 0.08, (name, error)
         assert binding.region_keypoint_weights[region].sum() == pytest.approx(1.0, abs=1e-5)
 
 
 def test_anchor_weights_are_affine_and_exact_for_four_points():
     rng = np.random.default_rng(1)
-    keypoints = rng.normal(size=(5, 3))
-    target = rng.normal(size=3)
+    keypoints = rng.normal(size=(1, 5, 3))
+    target = rng.normal(size=(1, 3))
     w = anchor_weights(target, keypoints, ["a", "b", "c", "d", "e"], ["a", "b", "c", "d"])
     assert w[4] == 0 and w.sum() == pytest.approx(1.0)
-    np.testing.assert_allclose(w @ keypoints, target, atol=1e-5)
+    np.testing.assert_allclose(w @ keypoints[0], target[0], atol=1e-4)
 
 
 def test_garment_far_from_the_body_is_refused(body, tights_top_mesh):

@@ -3,8 +3,9 @@
 Contacts (paper Sec. 4): garment vertices within a threshold of the canonical body, each with its
 closest body point (triangle + barycentric weights). They are grouped into regions by the body
 part they touch. For the sparse contact loss each region has an *anchor*: fixed affine weights over
-the body keypoints whose combination equals the centroid of the region's body contact points in the
-canonical pose. Under a weak-perspective camera an affine combination of 3D points projects to the
+the ``body2d`` keypoints (the detector's convention) whose combination best follows the centroid of
+the region's body contact points over the canonical pose and a set of natural poses (least squares;
+an exact fit in the canonical pose alone extrapolates badly once the arms move). Under a weak-perspective camera an affine combination of 3D points projects to the
 same combination of their projections, so ``L_c`` compares the projected centroid of the region's
 garment vertices with ``weights @ detected_keypoints_2d`` (shared DESIGN.md section 2).
 """

@@ -1,6 +1,7 @@
 """Derive a garment's binding to the body (contacts, anchors, skinning) and its classes."""
 
 import numpy as np
+import torch
 
 from garmentkit import body2d
 from garmentkit.body.model import PART_NAMES, BodyModel
@@ -30,21 +31,40 @@ _ANCHOR_KEYPOINTS: dict[str, list[str]] = {
     "foot_r": ["right_ankle", "right_heel", "right_big_toe", "right_knee"],
 }
 MIN_REGION_CONTACTS = 3
+#: Poses the contact anchors are fitted over, and the weight of their sum-to-one row.
+ANCHOR_POSES = 64
+_AFFINE_ROW_WEIGHT = 100.0
 #: Share of a garment's vertices that must lie over a body region for it to count as covered.
 MIN_COVER_SHARE = 0.05
 
 
-def anchor_weights(target: np.ndarray, keypoints: np.ndarray, names: list[str], allowed: list[str]) -> np.ndarray:
-    """Affine weights (sum 1) over all ``names`` — nonzero only on ``allowed`` — whose combination
-    of ``keypoints`` is closest to ``target`` (minimum-norm when exact)."""
+def anchor_weights(targets: np.ndarray, keypoints: np.ndarray, names: list[str], allowed: list[str]) -> np.ndarray:
+    """Affine weights (sum 1) over all ``names``, nonzero only on ``allowed``, whose combination of
+    ``keypoints`` (P, K, 3) best gives ``targets`` (P, 3) over all P poses (least squares)."""
     ids = [names.index(n) for n in allowed]
-    system = np.vstack([keypoints[ids].T, np.ones(len(ids))])  # (4, n)
-    rhs = np.append(target, 1.0)
+    system = keypoints[:, ids].transpose(0, 2, 1).reshape(-1, len(ids)).astype(np.float64)
+    rhs = np.asarray(targets, np.float64).reshape(-1)
+    system = np.vstack([system, np.full((1, len(ids)), _AFFINE_ROW_WEIGHT)])  # sum-to-one constraint
+    rhs = np.append(rhs, _AFFINE_ROW_WEIGHT)
     solution, *_ = np.linalg.lstsq(system, rhs, rcond=None)
     weights = np.zeros(len(names), dtype=np.float64)
     weights[ids] = solution
     weights /= weights.sum()
     return weights.astype(np.float32)
+
+
+def anchor_poses(body: BodyModel, count: int = ANCHOR_POSES) -> tuple[np.ndarray, np.ndarray]:
+    """Body vertices (P, V, 3) and ``body2d`` keypoints (P, K, 3) in the canonical pose and ``count``
+    natural poses (the synthesize stage's pose distribution, fixed seed) to fit anchors over."""
+    from garmentkit.config_schema import SynthPoseConfig
+    from garmentkit.synth.samplers import PoseSampler
+
+    sampler = PoseSampler(body, SynthPoseConfig())
+    rng = np.random.default_rng(0)
+    angles = np.stack([sampler.sample(rng) for _ in range(count)])
+    with torch.no_grad():
+        state = body.forward(torch.cat([body.identity_pose(1), sampler.transforms(angles)]))
+    return state.vertices.numpy(), body2d.body_keypoints_3d(state.keypoints.numpy(), body.keypoint_names)
 
 
 def _transfer_skinning(body: BodyModel, faces: np.ndarray, bary: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
@@ -78,17 +98,18 @@ def bind_garment(vertices: np.ndarray, body: BodyModel, contact_threshold: float
         )
     region_names, region_of_contact, region_weights = [], np.zeros(len(contact), dtype=np.int64), []
     keypoint_names = list(body2d.KEYPOINT_NAMES)
-    keypoints = body2d.body_keypoints_3d(body.rest_keypoints, body.keypoint_names)
+    posed_vertices, posed_keypoints = anchor_poses(body)
     for part_id in np.unique(parts[contact]):
         members = parts[contact] == part_id
         if members.sum() < MIN_REGION_CONTACTS:
             region_of_contact[members] = -1
             continue
         part = PART_NAMES[part_id]
-        centroid = near.points[contact[members]].mean(axis=0)
+        corners = posed_vertices[:, body.faces[near.faces[contact[members]]]]  # (P, C, 3, 3)
+        centroids = np.einsum("cv,pcvd->pd", near.barycentric[contact[members]], corners) / members.sum()
         region_of_contact[members] = len(region_names)
         region_names.append(part)
-        region_weights.append(anchor_weights(centroid, keypoints, keypoint_names, _ANCHOR_KEYPOINTS[part]))
+        region_weights.append(anchor_weights(centroids, posed_keypoints, keypoint_names, _ANCHOR_KEYPOINTS[part]))
     keep = region_of_contact >= 0
     contact, region_of_contact = contact[keep], region_of_contact[keep]
     if len(contact) == 0:
