@@ -17,7 +17,7 @@ from garmentkit.cli.app import _register_commands, app
 from garmentkit.errors import BundleError, InputError
 from garmentkit.garment.align import UP_AXES
 from garmentkit.garment.bundle import load_bundle
-from garmentkit.garment.hems import boundary_loops
+from garmentkit.garment.hems import boundary_vertex_sets
 from garmentkit.garment.obj_input import components, read_obj
 from garmentkit.geometry import MeshQuery
 
@@ -150,7 +150,7 @@ def test_garment_is_placed_classified_and_bound(imported, body, key):
     z, x, h = bundle.vertices[:, 2], np.abs(bundle.vertices[:, 0]), heights(body)
     contacts = bundle.binding.contact_vertices
     assert set(map(str, bundle.binding.region_names)) <= allowed_regions
-    loops = sorted(boundary_loops(bundle.faces, len(bundle.vertices)), key=lambda loop: bundle.vertices[loop, 2].mean())
+    loops = sorted(boundary_vertex_sets(bundle.faces, len(bundle.vertices)), key=lambda loop: bundle.vertices[loop, 2].mean())
     is_contact = np.isin(np.arange(len(bundle.vertices)), contacts)
     if kind == "top":
         assert h["hip"] - 0.05 < z.min() and z.max() < h["shoulder"] + 0.15

@@ -47,6 +47,11 @@ def face_edges(faces: np.ndarray) -> np.ndarray:
     return np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
 
 
+def undirected_edges(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unique undirected edges (E, 2), each row sorted, and how many triangles use each."""
+    return np.unique(np.sort(face_edges(faces), axis=1), axis=0, return_counts=True)
+
+
 def face_components(faces: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """Component label of each face among the faces in ``mask`` (-1 outside), joined by shared edges."""
     ids = np.flatnonzero(mask)
@@ -189,8 +194,7 @@ def connected_side(vertices: np.ndarray, faces: np.ndarray, field: Field, seed: 
 def smooth(vertices: np.ndarray, faces: np.ndarray, iterations: int, lamb: float = 0.5, mu: float = -0.53) -> np.ndarray:
     """Taubin smoothing (little shrinkage); boundary vertices move only along their boundary, so a
     boundary lying in a plane stays in it."""
-    edges = np.sort(face_edges(faces), axis=1)
-    unique, count = np.unique(edges, axis=0, return_counts=True)
+    unique, count = undirected_edges(faces)
     on_boundary = np.zeros(len(vertices), bool)
     on_boundary[unique[count == 1].ravel()] = True
     directed = np.concatenate([unique, unique[:, ::-1]])  # row (a, b): a averages over b

@@ -4,17 +4,17 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from garmentkit.garment.cutting import face_edges
+from garmentkit.garment.cutting import undirected_edges
 
 
-def boundary_loops(faces: np.ndarray, vertex_count: int) -> list[np.ndarray]:
-    """Vertex ids of each boundary loop (edges used by one triangle only), joined by shared vertices.
+def boundary_vertex_sets(faces: np.ndarray, vertex_count: int) -> list[np.ndarray]:
+    """Vertex ids (unordered) of each boundary loop (edges used by one triangle only), joined by
+    shared vertices.
 
     Unlike ``cutting.boundary_loops`` (ordered loops of a generated, consistently wound mesh) this
     takes any user mesh: mixed winding and boundaries that touch at a vertex.
     """
-    edges = np.sort(face_edges(faces), axis=1)
-    unique, count = np.unique(edges, axis=0, return_counts=True)
+    unique, count = undirected_edges(faces)
     border = unique[count == 1]
     if len(border) == 0:
         return []
@@ -28,7 +28,7 @@ def free_hems(faces: np.ndarray, body_distance: np.ndarray, threshold: float) ->
     """(M,) bool: vertices of boundary loops that are mostly off the body (median distance over
     ``threshold``), e.g. a skirt's hem, whose few vertices near the legs must not be contacts."""
     free = np.zeros(len(body_distance), dtype=bool)
-    for loop in boundary_loops(faces, len(body_distance)):
+    for loop in boundary_vertex_sets(faces, len(body_distance)):
         if np.median(body_distance[loop]) > threshold:
             free[loop] = True
     return free
