@@ -1,32 +1,28 @@
-"""Typed schema of the Hydra config in ``conf/``: types are checked by OmegaConf, ranges here.
+"""The config: every default lives here, once. Types are checked by OmegaConf, ranges here.
 
-Each stage owns one section. A value out of range raises ``ConfigError`` naming the key.
+``conf/`` holds only the Hydra composition and named presets that override these defaults (e.g.
+``conf/synth/paper.yaml``); ``garmentkit show-config`` prints the composed result. Each stage owns
+one section. A value out of range raises ``ConfigError`` naming the key.
 """
 
 from dataclasses import dataclass, field
 
-from garmentkit.errors import ConfigError
-
-
-def require(condition: bool, key: str, message: str) -> None:
-    """Raise a ``ConfigError`` for ``key`` unless ``condition`` holds."""
-    if not condition:
-        raise ConfigError(f"bad value for config key '{key}': {message}")
+from garmentkit.config_checks import require, require_spec, values_field
 
 
 @dataclass
 class BodyConfig:
     """Which registered body model to use."""
 
-    model: str = "anny"
+    model: str = "anny"  # registered body_model plugin
 
 
 @dataclass
 class GarmentBuildConfig:
     """How a garment template is bound to the canonical body (paper Sec. 4)."""
 
-    contact_threshold_m: float = 0.012
-    ease_m: float = 0.006
+    contact_threshold_m: float = 0.012  # garment vertices closer than this to the canonical body are contacts
+    ease_m: float = 0.006  # minimum gap between garment and canonical body
     skin_weights_per_vertex: int = 8
 
     def __post_init__(self) -> None:
@@ -39,11 +35,11 @@ class GarmentBuildConfig:
 class AddGarmentConfig:
     """Limits and fitting settings for ``add-garment``."""
 
-    max_faces: int = 200_000
-    target_faces: int = 12_000
-    max_vertices: int = 8_000
+    max_faces: int = 200_000  # larger meshes are refused (decimate them first)
+    target_faces: int = 12_000  # meshes above this are decimated to it
+    max_vertices: int = 8_000  # output size limit of a garment (network output = vertex count)
     fit_iterations: int = 30
-    max_fit_residual_m: float = 0.08
+    max_fit_residual_m: float = 0.08  # refuse a garment whose fitted surface stays this far from the body
 
     def __post_init__(self) -> None:
         require(self.max_faces > 0, "add_garment.max_faces", "must be positive")
@@ -57,13 +53,13 @@ class AddGarmentConfig:
 class DetectConfig:
     """The image front end (``garmentkit detect``): detector and clothing plugins, crop framing."""
 
-    detector: str = "mediapipe"
-    clothing: str = "skin"
-    resolution: int = 256
-    work_resolution: int = 512
-    crop_padding: float = 1.15
-    pass_padding: float = 1.4
-    second_pass: bool = True
+    detector: str = "mediapipe"  # registered detector plugin (2D keypoints + person mask)
+    clothing: str = "skin"  # registered clothing_segmenter plugin (detect --mask overrides it)
+    resolution: int = 256  # network input crop, pixels (the paper's 256)
+    work_resolution: int = 512  # crop size the detector and the segmenter run on
+    crop_padding: float = 1.15  # network crop side = person box's longer side x this
+    pass_padding: float = 1.4  # framing of the second detection pass
+    second_pass: bool = True  # detect again on a padded crop around the person; keep the more confident
 
     def __post_init__(self) -> None:
         require(32 <= self.resolution <= 2048, "detect.resolution", "must be in [32, 2048] pixels")
@@ -72,26 +68,15 @@ class DetectConfig:
         require(1.0 <= self.pass_padding <= 3.0, "detect.pass_padding", "must be in [1, 3]")
 
 
-def _values(*values: float):
-    """A dataclass field defaulting to the list ``values`` (a range or a distribution)."""
-    return field(default_factory=lambda: list(values))
-
-
-def require_spec(values: list[float], key: str, triangular: bool = False) -> None:
-    """Check a ``[min, max]`` range, or a ``[min, mode, max]`` triangular distribution."""
-    size, what = (3, "[min, mode, max]") if triangular else (2, "[min, max]")
-    require(len(values) == size and list(values) == sorted(values), key, f"must be {what} in increasing order")
-
-
 @dataclass
 class SynthShapeConfig:
     """Body shapes: anny's age-conditioned distributions, a share drawn uniformly, then clipped."""
 
-    age_years: list[float] = _values(18.0, 65.0)
-    gender: list[float] = _values(0.0, 1.0)
-    uniform_fraction: float = 0.2
-    height: list[float] = _values(0.0, 1.0)
-    weight: list[float] = _values(0.0, 0.85)
+    age_years: list[float] = values_field(18.0, 65.0)  # morphological age, uniform
+    gender: list[float] = values_field(0.0, 1.0)
+    uniform_fraction: float = 0.2  # share of bodies with uniform height/weight/muscle/proportions (extremes)
+    height: list[float] = values_field(0.0, 1.0)  # clip range
+    weight: list[float] = values_field(0.0, 0.85)  # clip range (above 0.85 the template garments are far too small)
 
     def __post_init__(self) -> None:
         require_spec(self.age_years, "synth.shape.age_years")
@@ -106,44 +91,53 @@ class SynthShapeConfig:
 class SynthLegModeConfig:
     """Leg angles of one leg mode (degrees, [min, mode, max]); a random leg leads, the other trails."""
 
-    lead_hip: list[float] = _values(-8.0, 0.0, 12.0)
-    trail_hip: list[float] = _values(-8.0, 0.0, 12.0)
-    lead_knee: list[float] = _values(0.0, 3.0, 15.0)
-    trail_knee: list[float] = _values(0.0, 3.0, 15.0)
-    spine_flexion: list[float] = _values(0.0, 0.0, 0.0)
+    lead_hip: list[float]  # + swings the thigh forward
+    trail_hip: list[float]
+    lead_knee: list[float]
+    trail_knee: list[float]
+    spine_flexion: list[float]  # added to the spine's own draw
 
 
 @dataclass
 class SynthArmModeConfig:
     """Arm angles of one arm mode (degrees, [min, mode, max]); each arm draws its mode on its own."""
 
-    shoulder_raise: list[float] = _values(-38.0, -30.0, -15.0)
-    shoulder_forward: list[float] = _values(-25.0, 5.0, 40.0)
-    elbow_bend: list[float] = _values(0.0, 10.0, 100.0)
+    shoulder_raise: list[float]  # from the A-pose: -38 hangs at the side, 45 is horizontal
+    shoulder_forward: list[float]  # swing forward (+) or back (-)
+    elbow_bend: list[float]
+
+
+def _arm_mode(raise_: tuple, forward: tuple, elbow: tuple):
+    return field(default_factory=lambda: SynthArmModeConfig(list(raise_), list(forward), list(elbow)))
+
+
+def _leg_mode(lead_hip: tuple, trail_hip: tuple, lead_knee: tuple, trail_knee: tuple, spine: tuple):
+    return field(default_factory=lambda: SynthLegModeConfig(*(list(v) for v in (lead_hip, trail_hip, lead_knee, trail_knee, spine))))
 
 
 @dataclass
 class SynthPoseConfig:
-    """Joint angles in degrees from the A-pose, each a triangular [min, mode, max] (see samplers)."""
+    """Joint angles in degrees from the A-pose, each a triangular [min, mode, max] (``body.poses``);
+    left and right limbs draw independently."""
 
-    spine_flexion: list[float] = _values(-10.0, 2.0, 25.0)
-    spine_side: list[float] = _values(-12.0, 0.0, 12.0)
-    spine_twist: list[float] = _values(-25.0, 0.0, 25.0)
-    neck_flexion: list[float] = _values(-20.0, 5.0, 30.0)
-    neck_side: list[float] = _values(-15.0, 0.0, 15.0)
-    neck_twist: list[float] = _values(-45.0, 0.0, 45.0)
-    clavicle_raise: list[float] = _values(-5.0, 0.0, 15.0)
-    shoulder_twist: list[float] = _values(-40.0, 0.0, 40.0)
-    hip_side: list[float] = _values(-4.0, 2.0, 20.0)
-    hip_twist: list[float] = _values(-15.0, 0.0, 20.0)
-    arm_modes: list[float] = _values(0.5, 0.35, 0.15)  # weights of down, out, raised
-    down: SynthArmModeConfig = field(default_factory=SynthArmModeConfig)
-    out: SynthArmModeConfig = field(default_factory=SynthArmModeConfig)
-    raised: SynthArmModeConfig = field(default_factory=SynthArmModeConfig)
-    leg_modes: list[float] = _values(0.5, 0.35, 0.15)  # weights of standing, walking, crouching
-    standing: SynthLegModeConfig = field(default_factory=SynthLegModeConfig)
-    walking: SynthLegModeConfig = field(default_factory=SynthLegModeConfig)
-    crouching: SynthLegModeConfig = field(default_factory=SynthLegModeConfig)
+    spine_flexion: list[float] = values_field(-10.0, 2.0, 25.0)  # + bends forward
+    spine_side: list[float] = values_field(-12.0, 0.0, 12.0)
+    spine_twist: list[float] = values_field(-25.0, 0.0, 25.0)
+    neck_flexion: list[float] = values_field(-20.0, 5.0, 30.0)
+    neck_side: list[float] = values_field(-15.0, 0.0, 15.0)
+    neck_twist: list[float] = values_field(-45.0, 0.0, 45.0)
+    clavicle_raise: list[float] = values_field(-5.0, 0.0, 15.0)
+    shoulder_twist: list[float] = values_field(-40.0, 0.0, 40.0)
+    hip_side: list[float] = values_field(-4.0, 2.0, 20.0)  # + spreads the leg outwards
+    hip_twist: list[float] = values_field(-15.0, 0.0, 20.0)
+    arm_modes: list[float] = values_field(0.5, 0.35, 0.15)  # weights of down, out, raised (each arm draws its own)
+    down: SynthArmModeConfig = _arm_mode((-38.0, -30.0, -15.0), (-25.0, 5.0, 40.0), (0.0, 10.0, 100.0))
+    out: SynthArmModeConfig = _arm_mode((-20.0, 10.0, 50.0), (-30.0, 10.0, 85.0), (0.0, 30.0, 135.0))
+    raised: SynthArmModeConfig = _arm_mode((40.0, 75.0, 100.0), (-20.0, 10.0, 60.0), (0.0, 30.0, 135.0))
+    leg_modes: list[float] = values_field(0.5, 0.35, 0.15)  # weights of standing, walking, crouching
+    standing: SynthLegModeConfig = _leg_mode((-8.0, 0.0, 12.0), (-8.0, 0.0, 12.0), (0.0, 3.0, 15.0), (0.0, 3.0, 15.0), (0.0, 0.0, 0.0))
+    walking: SynthLegModeConfig = _leg_mode((0.0, 20.0, 40.0), (-30.0, -12.0, 0.0), (0.0, 10.0, 40.0), (0.0, 25.0, 70.0), (0.0, 2.0, 8.0))
+    crouching: SynthLegModeConfig = _leg_mode((40.0, 80.0, 105.0), (30.0, 70.0, 100.0), (50.0, 100.0, 130.0), (40.0, 90.0, 130.0), (5.0, 20.0, 40.0))
 
     def __post_init__(self) -> None:
         for name in ("spine_flexion", "spine_side", "spine_twist", "neck_flexion", "neck_side", "neck_twist",
@@ -164,11 +158,11 @@ class SynthPoseConfig:
 class SynthCameraConfig:
     """Weak-perspective cameras (degrees); framing follows ``detect.crop_padding``, jittered."""
 
-    yaw: list[float] = _values(-180.0, 180.0)
-    pitch: list[float] = _values(-20.0, 0.0, 20.0)
-    roll: list[float] = _values(-10.0, 0.0, 10.0)
-    scale_jitter: float = 0.06
-    shift_jitter: float = 0.04
+    yaw: list[float] = values_field(-180.0, 180.0)  # uniform: the full circle around the body
+    pitch: list[float] = values_field(-20.0, 0.0, 20.0)
+    roll: list[float] = values_field(-10.0, 0.0, 10.0)
+    scale_jitter: float = 0.06  # relative jitter of the crop size
+    shift_jitter: float = 0.04  # jitter of the crop centre, normalised crop units
 
     def __post_init__(self) -> None:
         require_spec(self.yaw, "synth.camera.yaw")
@@ -182,13 +176,13 @@ class SynthCameraConfig:
 class SynthSolverConfig:
     """The deformation energy E = E_c + rigidity E_r + laplacian E_s (paper Sec. 3.5) and collisions."""
 
-    iterations: int = 3
-    contact_weight: float = 50.0
-    rigidity: float = 1.0
-    laplacian: float = 0.5
-    collision_weight: float = 2.0
-    collision_margin_m: float = 0.004
-    skirt_blend_m: float = 0.2
+    iterations: int = 3  # local/global iterations
+    contact_weight: float = 50.0  # weight of the contact term E_c (per contact vertex)
+    rigidity: float = 1.0  # lambda_r (ARAP)
+    laplacian: float = 0.5  # lambda_s (rotated Laplacian coordinates)
+    collision_weight: float = 2.0  # pull towards the collision-free projection of each vertex
+    collision_margin_m: float = 0.004  # garment vertices are kept this far outside the body
+    skirt_blend_m: float = 0.2  # from the hips down, over this depth a skirt's skinning moves onto the legs
 
     def __post_init__(self) -> None:
         require(1 <= self.iterations <= 50, "synth.solver.iterations", "must be 1..50")
@@ -203,13 +197,13 @@ class SynthSolverConfig:
 class SynthConfig:
     """``garmentkit synthesize``: how many samples, how they are sharded, and their distributions."""
 
-    num_samples: int = 2000
-    samples_per_shard: int = 100
-    resolution: int = 128
-    workers: int = 2
-    batch_size: int = 16
-    shards: str = "all"
-    dir: str = ""
+    num_samples: int = 2000  # samples in the data set (the paper uses 100,000: synth=paper)
+    samples_per_shard: int = 100  # each shard is a pure function of (garment, config, seed, shard index)
+    resolution: int = 128  # crop size of the stored 2D body input and masks, pixels
+    workers: int = 2  # local processes; 0 or 1 runs in this process
+    batch_size: int = 16  # bodies per body-model forward pass
+    shards: str = "all"  # which shards this run makes: all, 3, 3-7 or 0-9,20-29 (spread over machines)
+    dir: str = ""  # data set root; empty: <output_dir>/synth (one folder per garment and config hash)
     shape: SynthShapeConfig = field(default_factory=SynthShapeConfig)
     pose: SynthPoseConfig = field(default_factory=SynthPoseConfig)
     camera: SynthCameraConfig = field(default_factory=SynthCameraConfig)
@@ -227,7 +221,7 @@ class SynthConfig:
 class GarmentkitConfig:
     """The whole composed config."""
 
-    garment: str = "tshirt"
+    garment: str = "tshirt"  # the garment bundle the stages run on (see `garmentkit list-garments`)
     seed: int = 0
     output_dir: str = "outputs"
     body: BodyConfig = field(default_factory=BodyConfig)

@@ -4,8 +4,15 @@ and pushing points out of a closed surface."""
 from dataclasses import dataclass
 
 import numpy as np
+import trimesh
 
 from garmentkit.o3d import open3d
+
+
+def nondegenerate(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """``faces`` without degenerate triangles (repeated corners, or no area), in their order."""
+    mesh = trimesh.Trimesh(np.asarray(vertices, np.float64), np.asarray(faces, np.int64), process=False, validate=False)
+    return np.asarray(faces, np.int64)[mesh.nondegenerate_faces()]
 
 
 @dataclass

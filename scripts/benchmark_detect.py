@@ -12,9 +12,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from garmentkit.components import build_frontend, sample_generator
 from garmentkit.config import load_config
 from garmentkit.errors import InputError
-from garmentkit.frontend.detect import Frontend
 from garmentkit.frontend.image_io import load_image
 
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
@@ -26,12 +26,10 @@ def _images(paths: list[Path], size: int) -> list[tuple[str, np.ndarray]]:
     if paths:
         images = [(p.name, load_image(p)) for p in paths]
     else:
-        from garmentkit.body.model import load_body_model
         from garmentkit.frontend.bridge import render_photo
-        from garmentkit.garment.bundle import load_garment
 
-        rng, body, bundle = np.random.default_rng(0), load_body_model(), load_garment("tshirt")
-        images = [(f"render-{i}", render_photo(body, bundle, rng).image) for i in range(8)]
+        rng, generator = np.random.default_rng(0), sample_generator(load_config(["garment=tshirt"]))
+        images = [(f"render-{i}", render_photo(generator, rng).image) for i in range(8)]
     squares = []
     for name, rgb in images:
         h, w = rgb.shape[:2]
@@ -47,7 +45,7 @@ def main() -> None:
     parser.add_argument("--size", type=int, default=512)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
-    frontend = Frontend.from_config(load_config([]))
+    frontend = build_frontend(load_config([]))
     images = _images(args.images, args.size)
     frontend.run(images[0][1], ["upper_clothes"])  # warm-up
     stages: dict[str, list[float]] = {}

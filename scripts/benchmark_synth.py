@@ -3,7 +3,7 @@
 Usage: ``.venv/bin/python scripts/benchmark_synth.py [--samples 96] [--garments tshirt dress] [overrides]``
 
 For each garment it reports (1) the end-to-end rate of the real command path
-(``garmentkit.synth.dataset.synthesize`` with ``synth.workers`` processes, into a temporary folder,
+(``garmentkit.synth.dataset.synthesize``, what the synthesize stage runs, with ``synth.workers`` processes, into a temporary folder,
 counting once each worker has finished a shard, so start-up is left out), and (2) a per-stage
 profile of one single-threaded process: body model, deformation solve, ray casting, the rest.
 Timings depend on what else runs on the machine; the script prints the load average with them.
@@ -17,15 +17,16 @@ import tempfile
 import time
 
 from garmentkit.config import load_config
-from garmentkit.synth.dataset import build_generator, sample_rngs, synthesize
+from garmentkit.components import load_body_model, load_garment, sample_generator
+from garmentkit.synth.dataset import sample_rngs, synthesize
 
 #: Profile entries (file suffix, function name) reported as stages.
 STAGES = {
     "body model forward": ("body/anny_model.py", "forward"),
     "deformation solve": ("synth/solver.py", "solve"),
     "  of it: linear solves": ("~", "<method 'solve' of 'SuperLU' objects>"),
-    "  of it: collision queries": ("synth/solver.py", "_collision_planes"),
-    "  of it: ARAP rotations": ("synth/solver.py", "_rotations"),
+    "  of it: collision queries": ("synth/collide.py", "planes"),
+    "  of it: ARAP rotations": ("synth/arap.py", "fit_rotations"),
     "ray casting (masks, visibility)": ("render/raycast.py", "cast"),
 }
 
@@ -41,7 +42,8 @@ def end_to_end(overrides: list[str], samples: int) -> float:
         cfg = load_config([*overrides, f"synth.dir={folder}", f"synth.num_samples={per * (shards + workers)}",
                            f"synth.samples_per_shard={per}"])
         stamps: list[tuple[float, int]] = []
-        synthesize(cfg, progress=False, on_shard=lambda count: stamps.append((time.perf_counter(), count)))
+        synthesize(cfg, load_garment(cfg.garment), load_body_model(cfg.body.model), progress=False,
+                   on_shard=lambda count: stamps.append((time.perf_counter(), count)))
         first = workers - 1  # once every worker has finished a shard
         done = sum(count for _, count in stamps[first + 1:])
         return done / (stamps[-1][0] - stamps[first][0])
@@ -53,7 +55,7 @@ def stage_profile(overrides: list[str], samples: int) -> tuple[float, dict[str, 
 
     torch.set_num_threads(1)
     cfg = load_config(overrides)
-    generator = build_generator(cfg)
+    generator = sample_generator(cfg)
     rngs = sample_rngs(int(cfg.seed), cfg.garment, 10_000, samples)
     generator.generate(rngs[:2])
     profile = cProfile.Profile()

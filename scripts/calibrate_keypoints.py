@@ -17,13 +17,12 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from garmentkit.body.model import load_body_model
+from garmentkit.components import build_frontend, load_body_model, sample_generator
 from garmentkit.body2d import KEYPOINT_NAMES
 from garmentkit.config import load_config
 from garmentkit.errors import InputError
-from garmentkit.frontend.bridge import compare, make_generator, render_photo
+from garmentkit.frontend.bridge import compare, render_photo
 from garmentkit.frontend.calibration import fit_calibration
-from garmentkit.frontend.detect import Frontend
 
 TARGET = Path(__file__).resolve().parents[1] / "garmentkit" / "keypoint_calibration.py"
 ZOOM = (0.4, 1.2)  # from small people to cut-off ones
@@ -31,7 +30,7 @@ ZOOM = (0.4, 1.2)  # from small people to cut-off ones
 
 def _collect(count: int, seed: int, garment: str) -> dict[str, np.ndarray]:
     cfg = load_config([f"garment={garment}"])  # the synth stage's own pose, shape and camera distributions
-    generator, frontend = make_generator(cfg), Frontend.from_config(cfg)
+    generator, frontend = sample_generator(cfg), build_frontend(cfg)
     index = [list(generator.body.keypoint_names).index(n) for n in KEYPOINT_NAMES]
     rng = np.random.default_rng(seed)
     rows = {"detected": [], "visibility": [], "projected": [], "height": [], "flipped": []}

@@ -14,9 +14,9 @@ import dataclasses
 
 from omegaconf import OmegaConf
 
+from garmentkit.components import build_frontend, sample_generator
 from garmentkit.config import load_config
-from garmentkit.frontend.bridge import make_generator, measure
-from garmentkit.frontend.detect import Frontend
+from garmentkit.frontend.bridge import measure
 
 #: Camera zoom relative to the network crop's framing (the person fills about 87 % of it at 1).
 FRAMINGS = {"tiny (zoom 0.15-0.25)": {"zoom": (0.15, 0.25), "shift": 0.35},
@@ -33,8 +33,8 @@ def main() -> None:
     parser.add_argument("--yaw", type=float, default=45.0, help="camera yaw range +-degrees (180: all round)")
     args = parser.parse_args()
     cfg = load_config([f"garment={args.garment}", f"synth.camera.yaw=[{-args.yaw},{args.yaw}]"])
-    generator = make_generator(cfg)
-    two = Frontend.from_config(cfg)
+    generator = sample_generator(cfg)
+    two = build_frontend(cfg)
     one = dataclasses.replace(two, settings=OmegaConf.merge(cfg.detect, {"second_pass": False}))
     print(f"{'framing':<30}{'passes':<8}{'found':>7}{'flip':>5}{'med %':>7}{'p90 %':>7}{'med px':>7}{'p90 px':>7}"
           f"{'IoU':>6}   plain keypoints: med % / p90 %")

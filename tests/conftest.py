@@ -5,9 +5,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from garmentkit.body.anny_model import _quads_to_triangles
-from garmentkit.body.model import PART_NAMES, BodyModel, load_body_model, part_of_bone
-from garmentkit.geometry import MeshQuery
+import trimesh
+
+from garmentkit.body.model import PART_NAMES, BodyModel
+from garmentkit.components import load_body_model
+from garmentkit.config import load_config
+from garmentkit.geometry import MeshQuery, nondegenerate
 
 SHARED = Path(__file__).resolve().parents[2] / "shared"
 
@@ -20,14 +23,20 @@ def body() -> BodyModel:
 def tights_top(body: BodyModel) -> tuple[np.ndarray, np.ndarray]:
     """A rough short-sleeved top cut from anny's helper tights (test data, not a shipped garment)."""
     vertices, quads, weights = body.helper_mesh("helper-tights")
-    bone_part = np.array([PART_NAMES.index(part_of_bone(b)) for b in body.bone_labels])[weights.argmax(axis=1)]
+    bone_part = np.array([PART_NAMES.index(part) for part in body.bone_parts])[weights.argmax(axis=1)]
     upper = [PART_NAMES.index(p) for p in ("torso", "neck", "shoulder_l", "shoulder_r", "upperarm_l", "upperarm_r")]
     keep = np.isin(bone_part, upper)
-    tris = _quads_to_triangles(quads)
+    tris = nondegenerate(vertices, trimesh.geometry.triangulate_quads(quads))
     tris = tris[keep[tris].all(axis=1)]
     used, inverse = np.unique(tris, return_inverse=True)
     verts = MeshQuery(body.rest_vertices, body.faces).push_outside(vertices[used], 0.006)
     return verts, inverse.reshape(-1, 3)
+
+
+@pytest.fixture(scope="session")
+def default_cfg():
+    """The composed default config."""
+    return load_config([])
 
 
 @pytest.fixture(scope="session")

@@ -10,7 +10,8 @@ import pytest
 
 from garmentkit.config import load_config
 from garmentkit.garment.builtin_templates import BUILTIN_RECIPES, write_generated_bundle
-from garmentkit.garment.bundle import load_bundle, load_garment
+from garmentkit.components import load_garment
+from garmentkit.garment.bundle import load_bundle
 from garmentkit.garment.cutting import boundary_loops
 from garmentkit.geometry import MeshQuery
 from garmentkit.paths import BUILTIN_GARMENTS_DIR
@@ -127,8 +128,7 @@ def test_armhole_contacts_are_only_on_the_shoulder_strap(bundles, marks):
 
 def test_generator_is_deterministic(tmp_path, body):
     """Regenerating a built-in reproduces the committed bundle exactly."""
-    build = load_config().garment_build
-    fresh = load_bundle(write_generated_bundle(BUILTIN_RECIPES["sleeveless"], tmp_path / "sleeveless", body, build))
+    fresh = load_bundle(write_generated_bundle(BUILTIN_RECIPES["sleeveless"], tmp_path / "sleeveless", body, load_config()))
     shipped = load_bundle(BUILTIN_GARMENTS_DIR / "sleeveless")
     assert (tmp_path / "sleeveless/template.obj").read_bytes() == (BUILTIN_GARMENTS_DIR / "sleeveless/template.obj").read_bytes()
     assert np.array_equal(fresh.faces, shipped.faces)

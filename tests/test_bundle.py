@@ -10,15 +10,14 @@ import yaml
 from garmentkit import body2d
 from garmentkit.errors import BundleError, InputError
 from garmentkit.garment.bundle import GarmentSpec, load_bundle, write_bundle
-from garmentkit.config_schema import SynthPoseConfig
+from garmentkit.body.poses import PoseSampler
 from garmentkit.garment.derive import anchor_weights, bind_garment
-from garmentkit.synth.samplers import PoseSampler
 
 
 @pytest.fixture(scope="module")
-def top_binding(body, tights_top_mesh):
+def top_binding(body, tights_top_mesh, default_cfg):
     vertices, _ = tights_top_mesh
-    return bind_garment(vertices, body, contact_threshold=0.012, skin_k=8)
+    return bind_garment(vertices, body, contact_threshold=0.012, skin_k=8, pose_cfg=default_cfg.synth.pose)
 
 
 @pytest.fixture()
@@ -40,12 +39,15 @@ def test_binding_contacts_touch_the_body_and_skinning_is_normalised(body, tights
     assert top_bone.endswith(".L")
 
 
-def test_region_anchors_follow_the_contact_centroid_in_new_poses(body, top_binding):
-    """The affine keypoint weights track each region's body-contact centroid in poses not fitted on."""
+def test_region_anchors_follow_the_contact_centroid_in_new_poses(body, top_binding, default_cfg):
+    """The affine keypoint weights track each region's body-contact centroid in held-out poses
+    drawn from the configured synth distribution (raised arms, crouching...), not the fitted ones."""
     binding = top_binding
-    sampler = PoseSampler(body, SynthPoseConfig())
+    sampler = PoseSampler(body, default_cfg.synth.pose)
     rng = np.random.default_rng(123)
-    angles = np.stack([sampler.sample(rng) for _ in range(16)])
+    angles = np.stack([sampler.sample(rng) for _ in range(64)])
+    modes = angles[:, [sampler.angle_names.index(n) for n in ("left_arm_mode", "right_arm_mode", "leg_mode")]]
+    assert (modes[:, :2] == 2).any() and (modes[:, 2] == 2).any()  # raised arms and crouching are in it
     with torch.no_grad():
         state = body.forward(sampler.transforms(angles))
     keypoints = body2d.body_keypoints_3d(state.keypoints.numpy(), body.keypoint_names)
@@ -68,10 +70,10 @@ def test_anchor_weights_are_affine_and_exact_for_four_points():
     np.testing.assert_allclose(w @ keypoints[0], target[0], atol=1e-4)
 
 
-def test_garment_far_from_the_body_is_refused(body, tights_top_mesh):
+def test_garment_far_from_the_body_is_refused(body, tights_top_mesh, default_cfg):
     vertices, _ = tights_top_mesh
     with pytest.raises(InputError, match="not on the body"):
-        bind_garment(vertices + np.array([2.0, 0, 0], np.float32), body, 0.012, 8)
+        bind_garment(vertices + np.array([2.0, 0, 0], np.float32), body, 0.012, 8, default_cfg.synth.pose)
 
 
 def test_written_bundle_loads_back(bundle_dir, tights_top_mesh):

@@ -44,9 +44,9 @@ def test_unknown_garment_is_one_line(tmp_path):
 
 
 @pytest.fixture()
-def user_bundle(tmp_path, body, tights_top_mesh):
+def user_bundle(tmp_path, body, tights_top_mesh, default_cfg):
     vertices, faces = tights_top_mesh
-    binding = bind_garment(vertices, body, 0.012, 8)
+    binding = bind_garment(vertices, body, 0.012, 8, default_cfg.synth.pose)
     spec = GarmentSpec(name="mytop", kind="top", output_size=len(vertices), segmentation_classes=["upper_clothes"])
     write_bundle(tmp_path / "home" / "garments" / "mytop", spec, vertices, faces, binding)
     return tmp_path / "home"

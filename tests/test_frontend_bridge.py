@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
+from garmentkit.components import build_frontend, sample_generator
 from garmentkit.config import load_config
-from garmentkit.frontend.bridge import make_generator, measure, render_photo
-from garmentkit.frontend.detect import Frontend
+from garmentkit.frontend.bridge import measure, render_photo
 
 pytestmark = pytest.mark.slow
 FRONTAL = ["garment=tshirt", "synth.camera.yaw=[-45,45]"]
@@ -16,7 +16,7 @@ FRONTAL = ["garment=tshirt", "synth.camera.yaw=[-45,45]"]
 
 @pytest.fixture(scope="module")
 def generator():
-    return make_generator(load_config(FRONTAL))
+    return sample_generator(load_config(FRONTAL))
 
 
 def test_render_ground_truth_is_consistent(generator):
@@ -32,7 +32,7 @@ def test_render_ground_truth_is_consistent(generator):
 
 def test_detector_on_renders_within_bounds(generator):
     cfg = load_config(FRONTAL)
-    two = Frontend.from_config(cfg)
+    two = build_frontend(cfg)
     tiny = {"zoom": (0.15, 0.25), "shift": 0.35}  # people 65-110 px tall in a 512 photo
     s = measure(two, generator, count=12, seed=7, **tiny).summary()
     assert s["found"] == 12 and s["flipped"] <= 1

@@ -5,13 +5,13 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from garmentkit.components import build_frontend, sample_generator
 from garmentkit import body2d
 from garmentkit.config import load_config
 from garmentkit.errors import ConfigError, InputError
-from garmentkit.frontend.bridge import make_generator, render_photo
-from garmentkit.frontend.detect import Frontend
+from garmentkit.frontend.bridge import render_photo
 from garmentkit.frontend.image_io import load_image, load_mask
-from garmentkit.plugins.hookspecs import hookimpl
+from garmentkit.plugins.hookspecs import ComponentSpec, hookimpl
 from garmentkit.plugins.manager import plugin_manager
 
 pytestmark = pytest.mark.slow
@@ -20,12 +20,12 @@ CLASSES = ["upper_clothes"]
 
 @pytest.fixture(scope="module")
 def frontend():
-    return Frontend.from_config(load_config([]))
+    return build_frontend(load_config([]))
 
 
 @pytest.fixture(scope="module")
 def photo():
-    generator = make_generator(load_config(["garment=tshirt", "synth.camera.yaw=[-10,10]", "synth.camera.roll=[0,0,0]",
+    generator = sample_generator(load_config(["garment=tshirt", "synth.camera.yaw=[-10,10]", "synth.camera.roll=[0,0,0]",
                                             "synth.pose.neck_twist=[-5,0,5]"]))  # facing the camera
     return render_photo(generator, np.random.default_rng(3), zoom=(0.9, 0.9), shift=0.0)
 
@@ -124,7 +124,7 @@ class _WholePersonPlugin:
 
     @hookimpl
     def register_components(self, register):
-        register("clothing_segmenter", "whole_person", self.Segmenter)
+        register(ComponentSpec("clothing_segmenter", "whole_person", self.Segmenter, "all of the person"))
 
 
 def test_plugin_segmenter_is_selected_by_config(photo):
@@ -132,11 +132,11 @@ def test_plugin_segmenter_is_selected_by_config(photo):
     plugin = _WholePersonPlugin()
     manager.register(plugin, name="test-whole-person")
     try:
-        frontend = Frontend.from_config(load_config(["detect.clothing=whole_person"]))
+        frontend = build_frontend(load_config(["detect.clothing=whole_person"]))
         result = frontend.run(photo.image, CLASSES)
     finally:
         manager.unregister(plugin)
     assert result.clothing_source == "whole_person"
     assert (result.clothing_mask == result.person_mask).mean() > 0.99
     with pytest.raises(ConfigError, match="unknown clothing_segmenter 'whole_person'"):
-        Frontend.from_config(load_config(["detect.clothing=whole_person"]))
+        build_frontend(load_config(["detect.clothing=whole_person"]))

@@ -6,9 +6,9 @@ import cv2
 import numpy as np
 import pytest
 
+from garmentkit.components import build_frontend
 from garmentkit.body2d import KP
 from garmentkit.config import load_config
-from garmentkit.frontend.detect import Frontend
 from garmentkit.frontend.image_io import load_image
 
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
@@ -27,7 +27,7 @@ pytestmark = [pytest.mark.slow, pytest.mark.skipif(not PHOTOS, reason=f"no real 
 
 @pytest.fixture(scope="module")
 def results():
-    frontend = Frontend.from_config(load_config([]))
+    frontend = build_frontend(load_config([]))
     cache = {}
 
     def get(name: str):
@@ -89,7 +89,7 @@ def test_a_pose_arms_and_sleeves(results, name):
 def test_group_photo_counts_three_people_and_each_is_found(results):
     rgb, result = results("COCO_val2014_000000000536.jpg")
     assert len(result.people) == 3
-    frontend = Frontend.from_config(load_config([]))
+    frontend = build_frontend(load_config([]))
     noses = [frontend.run(rgb, ["upper_clothes"], person=i).keypoints[KP["nose"]] for i in range(3)]
     xs = sorted(float(n[0]) for n in noses)
     assert min(np.diff(xs)) > 50, f"two person indices gave the same person: {xs}"

@@ -15,7 +15,8 @@ from garmentkit.paths import BUILTIN_GARMENTS_DIR
 from garmentkit.plugins import builtin, hookspecs
 from garmentkit.plugins.hookspecs import hookimpl
 from garmentkit.plugins.manager import plugin_manager
-from garmentkit.plugins.registry import components, garment_entries
+from garmentkit.plugins.hookspecs import ComponentSpec
+from garmentkit.plugins.registry import component_entries, garment_entries
 
 EXAMPLE_PLUGIN = Path(__file__).resolve().parents[1] / "plugins" / "garmentkit-example-garments"
 BUILTINS = {"tshirt", "longsleeve", "sleeveless", "dress"}
@@ -87,7 +88,7 @@ def clashing_plugin(request, tmp_path):
     shutil.copytree(BUILTIN_GARMENTS_DIR / "tshirt", tmp_path / "tshirt")
     module = types.ModuleType("clashing")
     module.register_garments = hookimpl(**request.param)(lambda register: register(tmp_path))
-    module.register_components = hookimpl(**request.param)(lambda register: register("body_model", "anny", object))
+    module.register_components = hookimpl(**request.param)(lambda register: register(ComponentSpec("body_model", "anny", object)))
     pm = plugin_manager()
     pm.register(module, name="clashing")
     yield
@@ -98,4 +99,4 @@ def test_builtins_win_name_clashes(clashing_plugin, capsys):
     entry = garment_entries()["tshirt"]
     assert entry.path == BUILTIN_GARMENTS_DIR / "tshirt" and entry.plugin == "garmentkit.builtin"
     assert "warning: garment 'tshirt' from clashing ignored" in capsys.readouterr().err
-    assert components("body_model")["anny"] is builtin._anny_body_model
+    assert component_entries("body_model")["anny"].spec.factory is builtin._anny_body_model

@@ -12,7 +12,7 @@ import pytest
 
 from garmentkit.config import load_config
 from garmentkit.errors import ConfigError, InputError
-from garmentkit.garment.bundle import load_garment
+from garmentkit.components import load_garment
 from garmentkit.paths import BUILTIN_GARMENTS_DIR
 from garmentkit.synth.dataset import MANIFEST_FILE, _prepare_folder, load_shard, parse_shards, plan, shard_path
 

@@ -12,11 +12,11 @@ import functools
 import numpy as np
 import pytest
 
-from garmentkit.body.model import load_body_model
+from garmentkit.components import load_body_model, sample_generator
 from garmentkit.config import load_config
 from garmentkit.geometry import MeshQuery
 from garmentkit.paths import BUILTIN_GARMENTS_DIR
-from garmentkit.synth.dataset import build_generator, make_shard, sample_rngs, write_shard
+from garmentkit.synth.dataset import make_shard, sample_rngs, write_shard
 
 BUILTINS = ("tshirt", "longsleeve", "sleeveless", "dress")
 SAMPLES = 5
@@ -29,7 +29,7 @@ def _generator(garment: str):
     if not (BUILTIN_GARMENTS_DIR / garment / "garment.yaml").is_file():
         pytest.skip(f"built-in garment {garment} is not in garments/")
     cfg = load_config([f"garment={garment}"])
-    return cfg, build_generator(cfg)
+    return cfg, sample_generator(cfg)
 
 
 @functools.cache

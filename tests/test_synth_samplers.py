@@ -13,7 +13,9 @@ from garmentkit.garment.bundle import GarmentBundle, GarmentSpec
 from garmentkit.garment.derive import bind_garment
 from garmentkit.synth.dataset import sample_rngs
 from garmentkit.synth.sample import SampleGenerator
-from garmentkit.synth.samplers import LEG_MODES, CameraSampler, PoseSampler, ShapeSampler
+from garmentkit.body.poses import LEG_MODES, PoseSampler
+from garmentkit.synth.body_surface import reduced_faces
+from garmentkit.synth.samplers import CameraSampler
 from garmentkit.synth.solver import GarmentSolver
 
 
@@ -23,16 +25,15 @@ def cfg():
 
 
 @pytest.fixture(scope="module")
-def top(body) -> GarmentBundle:
+def top(body, cfg) -> GarmentBundle:
     vertices, faces = tights_top(body)
     spec = GarmentSpec(name="testtop", kind="top", output_size=len(vertices), segmentation_classes=["upper_clothes"])
-    return GarmentBundle(Path("."), spec, vertices.astype(np.float32), faces, bind_garment(vertices, body, 0.012, 8))
+    return GarmentBundle(Path("."), spec, vertices.astype(np.float32), faces, bind_garment(vertices, body, 0.012, 8, cfg.synth.pose))
 
 
 def test_shapes_are_adults_within_the_configured_ranges(body, cfg):
-    sampler = ShapeSampler(body, cfg.synth.shape)
     rng = np.random.default_rng(0)
-    shapes = np.stack([sampler.sample(rng) for _ in range(300)])
+    shapes = np.stack([body.sample_shape(rng, cfg.synth.shape) for _ in range(300)])
     names = body.shape_names
     age, gender = shapes[:, names.index("age")], shapes[:, names.index("gender")]
     assert shapes.min() >= 0 and shapes.max() <= 1
@@ -94,7 +95,7 @@ def test_camera_frames_the_person_in_the_crop(cfg):
 
 
 def test_solver_keeps_the_canonical_garment_in_place(body, top, cfg):
-    solver = GarmentSolver(top, body, cfg.synth.solver)
+    solver = GarmentSolver(top, body, cfg.synth.solver, reduced_faces(body))
     with torch.no_grad():
         state = body.forward()
     result = solver.solve(state.vertices[0].numpy(), state.bone_transforms[0].numpy())

@@ -8,19 +8,20 @@ import numpy as np
 import pytest
 import torch
 
+from garmentkit.components import sample_generator
 from garmentkit.camera import rotation_matrix
 from garmentkit.config import load_config
 from garmentkit.paths import BUILTIN_GARMENTS_DIR
 from garmentkit.render.raycast import Mesh, Scene, weak_perspective_rays
 from garmentkit.synth.body_surface import RAYCAST_SHARE, reduced_faces
-from garmentkit.synth.dataset import build_generator, sample_rngs
+from garmentkit.synth.dataset import sample_rngs
 
 
 @pytest.fixture(scope="module")
 def generated():
     if not (BUILTIN_GARMENTS_DIR / "tshirt" / "garment.yaml").is_file():
         pytest.skip("built-in garment tshirt is not in garments/")
-    generator = build_generator(load_config(["garment=tshirt"]))
+    generator = sample_generator(load_config(["garment=tshirt"]))
     return generator, generator.generate(sample_rngs(0, "tshirt", 0, 4))
 
 

@@ -11,8 +11,12 @@ import os
 
 import numpy as np
 import torch
+import trimesh
 
-from garmentkit.body.model import BodyModel, BodyState
+from garmentkit.body.anny_rig import anny_rig, part_of_bone
+from garmentkit.body.anny_shapes import AnnyShapePrior
+from garmentkit.body.model import BodyModel, BodyState, Rig
+from garmentkit.geometry import nondegenerate
 from garmentkit.paths import cache_dir
 
 BODY_VERTEX_COUNT = 13380
@@ -27,13 +31,6 @@ def _import_anny():
 
     anny.paths.set_anny_cache_path(os.environ["ANNY_CACHE_DIR"])
     return anny
-
-
-def _quads_to_triangles(quads: np.ndarray) -> np.ndarray:
-    """Split quads (Q, 4) into triangles (2Q, 3); degenerate quads (repeated index) become one."""
-    tris = np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
-    keep = (tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])
-    return tris[keep]
 
 
 class AnnyBodyModel(BodyModel):
@@ -58,7 +55,6 @@ class AnnyBodyModel(BodyModel):
         self._regressor = weights / weights.sum(axis=1, keepdims=True)
         _, _, groups = obj_utils.load_obj_file(str(get_anny_root_dir() / "data/mpfb2/3dobjs/base.obj"), dtype=torch.float32)
         self._group_quads = {name: g["face_vertex_indices"].numpy().astype(np.int64) for name, g in groups.items()}
-        self._faces = _quads_to_triangles(self._group_quads["body"])
         self._canonical_shape = np.array([CANONICAL_PHENOTYPE[n] for n in self.shape_names], dtype=np.float32)
         full_weights = model.dense_vertex_bone_weights.detach().numpy().astype(np.float32)
         self._skinning = full_weights[:BODY_VERTEX_COUNT]
@@ -73,6 +69,11 @@ class AnnyBodyModel(BodyModel):
         heads = np.asarray(model.get_rest_model(model.get_phenotype_blendshape_coefficients(**CANONICAL_PHENOTYPE))["rest_bone_heads"][0])
         self._rest_joints = (heads + transforms[0, :, :3, 3].numpy()).astype(np.float32)
         self._rest_keypoints = self._regressor @ self._full_rest[:BODY_VERTEX_COUNT]
+        # degenerate quads (a repeated corner) give degenerate triangles, dropped
+        self._faces = nondegenerate(self._full_rest, trimesh.geometry.triangulate_quads(self._group_quads["body"]))
+        self._rig = anny_rig(self.bone_labels)
+        self._bone_parts = [part_of_bone(b) for b in self.bone_labels]
+        self._shape_prior = AnnyShapePrior(self.shape_names)
 
     @property
     def faces(self) -> np.ndarray:
@@ -101,6 +102,17 @@ class AnnyBodyModel(BodyModel):
     @property
     def canonical_shape(self) -> np.ndarray:
         return self._canonical_shape
+
+    @property
+    def bone_parts(self) -> list[str]:
+        return self._bone_parts
+
+    @property
+    def rig(self) -> Rig:
+        return self._rig
+
+    def sample_shape(self, rng: np.random.Generator, cfg) -> np.ndarray:
+        return self._shape_prior.sample(rng, cfg)
 
     def _full_forward(self, pose: torch.Tensor | None, shape: torch.Tensor | None) -> tuple[torch.Tensor, torch.Tensor]:
         """anny's forward pass, keeping the rest-to-posed bone transforms it skins with."""

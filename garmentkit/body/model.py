@@ -11,6 +11,7 @@ T-pose would need a re-posed template and re-posed user garments for no gain.
 import functools
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import torch
@@ -23,6 +24,31 @@ PART_NAMES: tuple[str, ...] = (
     "thigh_l", "calf_l", "foot_l",
     "thigh_r", "calf_r", "foot_r",
 )
+
+
+#: Limb roles of a ``Rig``, each a (left, right) pair of bones.
+LIMB_ROLES = ("clavicle", "upperarm", "forearm", "thigh", "calf")
+
+
+@dataclass(frozen=True)
+class Rig:
+    """Bones by role, so code that poses or skins needs no body model's bone names.
+
+    limbs: role (``LIMB_ROLES``) -> (left bone, right bone), each the bone whose head is that joint
+    (upperarm: the shoulder, forearm: the elbow, thigh: the hip, calf: the knee);
+    spine, neck: bone -> its share of a spine or neck angle, root end first (shares sum to 1);
+    mirror: (J,) the bone on the other side of each bone (itself for central bones).
+    """
+
+    limbs: dict[str, tuple[int, int]]
+    spine: dict[int, float]
+    neck: dict[int, float]
+    mirror: np.ndarray
+
+    def __post_init__(self) -> None:
+        missing = [role for role in LIMB_ROLES if role not in self.limbs]
+        if missing:
+            raise ValueError(f"rig lacks limb roles {missing}")
 
 
 @dataclass
@@ -90,52 +116,31 @@ class BodyModel(ABC):
         """Pose and shape a batch of bodies.
 
         pose: (B, J, 4, 4) local bone transforms (identity = canonical A-pose; entry 0 is global
-        orientation and translation), or None. shape: (B, S) in [0, 1], or None for canonical.
+        orientation and translation; each rotation is about world-aligned axes at the bone's head,
+        applied in the frame its parent carries), or None. shape: (B, S) in [0, 1], or None for canonical.
         """
 
     @property
+    @abstractmethod
+    def bone_parts(self) -> list[str]:
+        """The body part (``PART_NAMES``) each bone belongs to, in ``bone_labels`` order."""
+
+    @property
+    @abstractmethod
+    def rig(self) -> Rig:
+        """The bones the pose sampler and the garment skinning drive, by role."""
+
+    @abstractmethod
+    def sample_shape(self, rng: np.random.Generator, cfg: Any) -> np.ndarray:
+        """(S,) float32 shape parameters of one random adult, in ``shape_names`` order, from the
+        ``synth.shape`` config section (ages, gender, clip ranges of height and weight)."""
+
+    @functools.cached_property
     def vertex_parts(self) -> np.ndarray:
         """(V,) int64 index into ``PART_NAMES`` of each body vertex (dominant skinning bone)."""
-        bone_part = np.array([PART_NAMES.index(part_of_bone(b)) for b in self.bone_labels])
+        bone_part = np.array([PART_NAMES.index(part) for part in self.bone_parts])
         return bone_part[self.skinning_weights.argmax(axis=1)]
 
     def identity_pose(self, batch: int = 1) -> torch.Tensor:
         """(B, J, 4, 4) identity pose parameters: the canonical A-pose."""
         return torch.eye(4).expand(batch, len(self.bone_labels), 4, 4).clone()
-
-
-def part_of_bone(bone: str) -> str:
-    """Body part a bone of the MakeHuman/anny rig belongs to (see ``PART_NAMES``)."""
-    side = "_l" if bone.endswith(".L") else "_r" if bone.endswith(".R") else ""
-    base = bone.split(".")[0]
-    if base in ("head", "eye", "jaw") or base.startswith(("tongue", "oris", "levator", "special", "orbicularis", "temporalis", "oculi", "risorius")):
-        return "head"
-    if base.startswith("neck"):
-        return "neck"
-    if base in ("root", "pelvis"):
-        return "pelvis"
-    if base.startswith(("spine", "breast")):
-        return "torso"
-    if base in ("clavicle", "shoulder01"):
-        return "shoulder" + side
-    if base.startswith("upperarm"):
-        return "upperarm" + side
-    if base.startswith("lowerarm"):
-        return "forearm" + side
-    if base.startswith(("wrist", "finger", "metacarpal")):
-        return "hand" + side
-    if base.startswith("upperleg"):
-        return "thigh" + side
-    if base.startswith("lowerleg"):
-        return "calf" + side
-    if base.startswith(("foot", "toe")):
-        return "foot" + side
-    raise ValueError(f"bone '{bone}' has no body part")
-
-
-@functools.cache
-def load_body_model(name: str = "anny") -> BodyModel:
-    """The body model registered under ``name``, built once per process."""
-    from garmentkit.plugins.registry import component
-
-    return component("body_model", name)()

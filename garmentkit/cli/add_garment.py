@@ -4,7 +4,7 @@ from pathlib import Path
 
 import typer
 
-from garmentkit.cli.app import OVERRIDES_HELP
+from garmentkit.cli import OVERRIDES_HELP
 from garmentkit.config import load_config
 
 

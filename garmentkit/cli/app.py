@@ -12,26 +12,19 @@ app = typer.Typer(
     name="garmentkit",
     help="Put a 3D garment onto the person in a single photo (CRNet clothes retargeting).\n\n"
     "Every command accepts config overrides after its arguments, e.g. `garmentkit show-garment dress "
-    "garment_build.contact_threshold_m=0.015`; see conf/config.yaml for the keys.",
+    "garment_build.contact_threshold_m=0.015`; `garmentkit show-config` prints the keys.",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
-OVERRIDES_HELP = "Config overrides, key=value (see conf/config.yaml)."
-
-
 def _register_commands() -> None:
-    from garmentkit.cli import add_garment, builtin_garments, detect, garments, setup, synthesize
+    from garmentkit.cli import add_garment, builtin_garments, detect, garments, setup, stages, synthesize
     from garmentkit.plugins.manager import plugin_manager
 
-    add_garment.register(app)
-    builtin_garments.register(app)
-    detect.register(app)
-    garments.register(app)
-    setup.register(app)
-    synthesize.register(app)
+    for module in (add_garment, builtin_garments, detect, garments, setup, stages, synthesize):
+        module.register(app)
     plugin_manager().hook.register_commands(cli=app)
 
 

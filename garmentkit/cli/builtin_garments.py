@@ -4,7 +4,7 @@ from pathlib import Path
 
 import typer
 
-from garmentkit.cli.app import OVERRIDES_HELP
+from garmentkit.cli import OVERRIDES_HELP
 from garmentkit.config import load_config
 
 
@@ -17,7 +17,7 @@ def make_builtin_garments(
     body's helper bodysuit and write their bundles. Deterministic: the same config gives the same files."""
     from tqdm import tqdm
 
-    from garmentkit.body.model import load_body_model
+    from garmentkit.components import load_body_model
     from garmentkit.errors import ConfigError
     from garmentkit.garment.builtin_templates import BUILTIN_RECIPES, write_generated_bundle
     from garmentkit.paths import BUILTIN_GARMENTS_DIR
@@ -30,7 +30,7 @@ def make_builtin_garments(
     body = load_body_model(cfg.body.model)
     folder = out or BUILTIN_GARMENTS_DIR
     for name in tqdm(names, desc="garments", unit="garment"):
-        target = write_generated_bundle(BUILTIN_RECIPES[name], folder / name, body, cfg.garment_build)
+        target = write_generated_bundle(BUILTIN_RECIPES[name], folder / name, body, cfg)
         tqdm.write(f"wrote {target}")
 
 

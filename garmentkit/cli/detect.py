@@ -5,7 +5,7 @@ from pathlib import Path
 
 import typer
 
-from garmentkit.cli.app import OVERRIDES_HELP
+from garmentkit.cli import OVERRIDES_HELP
 from garmentkit.config import load_config
 from garmentkit.errors import InputError
 
@@ -31,10 +31,9 @@ def detect(
     """Find the person and their garment (the `garment=` bundle's segmentation classes) in a photo;
     write a diagnostic PNG and a JSON of keypoints, crop transform, people count, mask areas, timings."""
     from garmentkit.atomic import write_png, write_text_atomic
-    from garmentkit.frontend.detect import Frontend
+    from garmentkit.components import build_frontend, load_garment
     from garmentkit.frontend.diagnostic import diagnostic_image
     from garmentkit.frontend.image_io import load_image, load_mask
-    from garmentkit.garment.bundle import load_garment
 
     cfg = load_config(overrides or [])
     user_box = _parse_box(box) if box is not None else None
@@ -43,7 +42,7 @@ def detect(
     classes = load_garment(cfg.garment).spec.segmentation_classes
     rgb = load_image(image)
     user_mask = load_mask(mask, rgb.shape[:2]) if mask is not None else None
-    result = Frontend.from_config(cfg).run(rgb, classes, mask=user_mask, person=person, box=user_box)
+    result = build_frontend(cfg).run(rgb, classes, mask=user_mask, person=person, box=user_box)
 
     folder = out or Path(cfg.output_dir) / "detect"
     png, report = folder / f"{image.stem}.detect.png", folder / f"{image.stem}.detect.json"

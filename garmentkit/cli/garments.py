@@ -4,7 +4,7 @@ from pathlib import Path
 
 import typer
 
-from garmentkit.cli.app import OVERRIDES_HELP
+from garmentkit.cli import OVERRIDES_HELP
 from garmentkit.config import load_config
 
 
@@ -37,8 +37,7 @@ def show_garment(
 ) -> None:
     """Print a garment's summary and write its preview (front and side on the body)."""
     from garmentkit.atomic import write_png
-    from garmentkit.body.model import load_body_model
-    from garmentkit.garment.bundle import load_garment
+    from garmentkit.components import load_body_model, load_garment
     from garmentkit.garment.preview import preview_image
     from garmentkit.garment.summary import summarize
 

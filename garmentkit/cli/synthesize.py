@@ -5,7 +5,7 @@ from pathlib import Path
 
 import typer
 
-from garmentkit.cli.app import OVERRIDES_HELP
+from garmentkit.cli import OVERRIDES_HELP
 from garmentkit.config import load_config
 
 
@@ -16,17 +16,16 @@ def synthesize(overrides: list[str] = typer.Argument(None, help=OVERRIDES_HELP))
 
     `synth=paper`: the paper's 100,000 samples at 256 px. `synth.shards=0-49`: one machine's slice.
     """
-    from garmentkit.synth.dataset import synthesize as run
+    from garmentkit.components import load_garment, load_stage
 
     cfg = load_config(overrides or [])
     start = time.perf_counter()
-    folder, manifest = run(cfg)
-    seconds = time.perf_counter() - start
-    missing = manifest["missing_shards"]
-    typer.echo(f"{manifest['finished_samples']} of {manifest['num_samples']} samples ready in {folder} "
-               f"({manifest['finished_shards']}/{manifest['num_shards']} shards, {seconds:.0f} s)")
-    if missing:
-        typer.echo(f"missing shards (other slices): {len(missing)}, first {missing[:5]}")
+    result = load_stage("synthesize").run(load_garment(cfg.garment), cfg)
+    seconds, n = time.perf_counter() - start, result.summary
+    typer.echo(f"{n['finished_samples']} of {n['num_samples']} samples ready in {result.folder} "
+               f"({n['finished_shards']}/{n['num_shards']} shards, {seconds:.0f} s{', nothing to make' if result.skipped else ''})")
+    if n["missing_shards"]:
+        typer.echo(f"missing shards (other slices): {len(n['missing_shards'])}, first {n['missing_shards'][:5]}")
 
 
 def preview_synth(
@@ -36,11 +35,12 @@ def preview_synth(
 ) -> None:
     """Draw the first samples of a garment's data set: input s, garment on it, 3D views."""
     from garmentkit.atomic import write_png
-    from garmentkit.synth.dataset import build_generator, sample_rngs
+    from garmentkit.components import sample_generator
+    from garmentkit.synth.dataset import sample_rngs
     from garmentkit.synth.preview import preview_grid
 
     cfg = load_config(overrides or [])
-    generator = build_generator(cfg)
+    generator = sample_generator(cfg)
     samples = generator.generate(sample_rngs(int(cfg.seed), cfg.garment, 0, count))
     title = f"{cfg.garment}: first {count} samples of shard 0 (seed {cfg.seed}, {cfg.synth.resolution} px input)"
     image = preview_grid(samples, generator.body.faces, generator.bundle.faces, title)

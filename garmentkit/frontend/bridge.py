@@ -15,7 +15,9 @@ import numpy as np
 import torch
 
 from garmentkit.body.model import PART_NAMES
+from garmentkit.body2d import KEYPOINT_NAMES, KP, body_keypoints_3d
 from garmentkit.camera import Camera, project, rotation_matrix, to_pixels
+from garmentkit.errors import InputError
 from garmentkit.render.raycast import Mesh, Scene, shade, weak_perspective_rays
 from garmentkit.synth.sample import SampleGenerator
 
@@ -32,14 +34,6 @@ class SyntheticPhoto:
     keypoints: np.ndarray  # (K, 2) projected body keypoints, ``body.keypoint_names`` order
     person_mask: np.ndarray  # (S, S) bool body or garment
     garment_mask: np.ndarray  # (S, S) bool visible garment pixels
-
-
-def make_generator(cfg) -> SampleGenerator:
-    """The synthesize stage's sample generator for ``cfg.garment`` on ``cfg.body.model``."""
-    from garmentkit.body.model import load_body_model
-    from garmentkit.garment.bundle import load_garment
-
-    return SampleGenerator(load_garment(cfg.garment), load_body_model(cfg.body.model), cfg)
 
 
 def background(rng: np.random.Generator, size: int) -> np.ndarray:
@@ -103,8 +97,6 @@ class Comparison:
 
 def compare(result, photo: SyntheticPhoto, truth: np.ndarray) -> Comparison:
     """Compare a ``DetectionResult`` with ``photo``; ``truth`` (K, 2) are the true keypoints."""
-    from garmentkit.body2d import KEYPOINT_NAMES, KP
-
     errors = np.linalg.norm(result.keypoints - truth, axis=1)
     swap = [KP[n.replace("left_", "@").replace("right_", "left_").replace("@", "right_")] for n in KEYPOINT_NAMES]
     flipped = bool(np.linalg.norm(result.keypoints[swap] - truth, axis=1).mean() < 0.5 * errors.mean())
@@ -140,9 +132,6 @@ class BridgeReport:
 def measure(frontend, generator: SampleGenerator, count: int, seed: int, **render_options) -> BridgeReport:
     """Render ``count`` photos (``render_photo`` options), run ``frontend`` on each and compare
     with the true keypoints and the true garment mask."""
-    from garmentkit.body2d import KEYPOINT_NAMES, body_keypoints_3d
-    from garmentkit.errors import InputError
-
     rng, body = np.random.default_rng(seed), generator.body
     index = [list(body.keypoint_names).index(n) for n in KEYPOINT_NAMES]
     found, flipped, pct, px, plain, iou = 0, 0, [], [], [], []

@@ -2,8 +2,8 @@
 
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
+from scipy.cluster.vq import kmeans2
 
 #: Added to every covariance's diagonal (Lab units squared): a floor for flat-coloured regions.
 COV_FLOOR = 9.0
@@ -61,10 +61,8 @@ def clusters(samples: np.ndarray, k: int, min_share: float = 0.1) -> list[Gaussi
     if len(samples) < 10 * k:
         single = fit(samples)
         return [single] if single is not None else []
-    cv2.setRNGSeed(0)  # same clusters for the same photo
-    criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 1.0)
-    _, labels, _ = cv2.kmeans(samples.astype(np.float32), k, None, criteria, 2, cv2.KMEANS_PP_CENTERS)
-    labels = labels.ravel()
+    # k-means++ from a fixed seed: the same clusters for the same photo
+    _, labels = kmeans2(samples.astype(np.float64), k, iter=20, minit="++", seed=np.random.default_rng(0))
     found = []
     for c in range(k):
         members = samples[labels == c]

@@ -85,21 +85,13 @@ def _shrink(values: np.ndarray, size: int) -> np.ndarray:
 
 @dataclass
 class Frontend:
-    """The configured detector and clothing segmenter plus the ``detect`` config section."""
+    """A detector and a clothing segmenter plus the ``detect`` config section
+    (``garmentkit.components.build_frontend`` builds the configured one)."""
 
     detector: Detector
     segmenter: ClothingSegmenter
     settings: Any  # the ``detect`` config section (garmentkit.config_schema.DetectConfig)
     clothing_name: str = "skin"
-
-    @classmethod
-    def from_config(cls, cfg: Any) -> "Frontend":
-        """Build the plugins ``cfg.detect.detector`` and ``cfg.detect.clothing`` name."""
-        from garmentkit.plugins.registry import component
-
-        detector = component("detector", cfg.detect.detector)()
-        segmenter = component("clothing_segmenter", cfg.detect.clothing)()
-        return cls(detector, segmenter, cfg.detect, cfg.detect.clothing)
 
     def _choose(self, image: np.ndarray, person: int | None, box: Sequence[float] | None) -> tuple[PosePass, list, int | None]:
         work, padding = self.settings.work_resolution, self.settings.pass_padding

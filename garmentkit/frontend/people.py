@@ -58,35 +58,42 @@ def _without_heads(image: np.ndarray, heads: list[tuple[float, float, float, flo
     return blanked
 
 
+def _pose_in_hint(detector: Detector, image: np.ndarray, hint: PersonHint, box: tuple[float, float, float, float],
+                  padding: float, resolution: int) -> PosePass | None:
+    """The first framing around ``hint`` (the detector is sensitive to framing) whose detection has
+    its head in the hint's head box, on ``image`` with the other people's heads greyed out."""
+    for framing in (square_around(box, padding, resolution), square_around(hint.box, padding, resolution),
+                    square_around(box, 1.0, resolution)):
+        found = run_pass(detector, image, framing)
+        if found is not None and _head_in(found, hint.head):
+            return found
+    return None
+
+
 def find_people(detector: Detector, image: np.ndarray, resolution: int, padding: float) -> list[Person]:
-    """Every person seen, largest first; each listed person gets their own pose run on a crop
-    in which the other people's heads are greyed out."""
+    """Every person seen, largest first. The whole-image detection belongs to the first listed
+    person whose head it has; each other listed person gets their own pose run on a crop in which
+    the other people's heads are greyed out; two detections of one person count once."""
     height, width = image.shape[:2]
     view = whole_image(width, height, resolution)
     main = run_pass(detector, image, view)
     hints = _hints(detector, image, view)
-    people: list[Person] = []
-    main_matched = False
+    main_hint = next((i for i, hint in enumerate(hints) if main is not None and _head_in(main, hint.head)), None)
+    candidates: list[Person] = []
     for i, hint in enumerate(hints):
-        if main is not None and not main_matched and _head_in(main, hint.head):
-            people.append(Person(main.extent(), main))
-            main_matched = True
-            continue
         box = tuple(float(v) for v in np.clip(hint.box, 0, [width, height, width, height]))
-        others = _without_heads(image, [h.head for j, h in enumerate(hints) if j != i])
-        found = None
-        for framing in (square_around(box, padding, resolution), square_around(hint.box, padding, resolution),
-                        square_around(box, 1.0, resolution)):  # the detector is sensitive to framing
-            found = run_pass(detector, others, framing)
-            if found is not None and _head_in(found, hint.head):
-                break
-        if found is not None and _head_in(found, hint.head):
-            if not any(p.found and same_person(found, p.found) for p in people):  # two hints, one person
-                people.append(Person(found.extent(), found))
+        if i == main_hint:
+            found = main
         else:
-            people.append(Person(box, None))
-    if main is not None and not main_matched and not any(p.found and same_person(main, p.found) for p in people):
-        people.append(Person(main.extent(), main))
+            others = _without_heads(image, [h.head for j, h in enumerate(hints) if j != i])
+            found = _pose_in_hint(detector, others, hint, box, padding, resolution)
+        candidates.append(Person(found.extent(), found) if found is not None else Person(box, None))
+    if main is not None and main_hint is None:
+        candidates.append(Person(main.extent(), main))
+    people: list[Person] = []
+    for person in candidates:
+        if person.found is None or not any(p.found and same_person(person.found, p.found) for p in people):
+            people.append(person)
     if not people:
         found = _zoom_search(detector, image, resolution)
         people = [Person(found.extent(), found)] if found is not None else []

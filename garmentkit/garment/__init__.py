@@ -1,5 +1,8 @@
-"""Garment bundles: a template mesh on the canonical body plus the data derived from it."""
+"""Garment bundles: templates on the canonical body, their binding, import and generation.
 
-from garmentkit.garment.bundle import GarmentBundle, load_bundle, load_garment
+``garmentkit.components.load_garment(name)`` loads a registered garment by name.
+"""
 
-__all__ = ["GarmentBundle", "load_bundle", "load_garment"]
+from garmentkit.garment.bundle import GarmentBundle, load_bundle
+
+__all__ = ["GarmentBundle", "load_bundle"]

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse.csgraph import laplacian as graph_laplacian
 from scipy.sparse.linalg import spsolve
 
 from garmentkit.body.model import BodyModel
@@ -177,8 +178,7 @@ def _edge_laplacian(faces: np.ndarray, count: int) -> sp.csr_matrix:
     """Graph Laplacian (degree - adjacency) of the mesh edges."""
     edges = np.unique(np.sort(face_edges(faces), axis=1), axis=0)
     adjacency = sp.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(count, count))
-    adjacency = (adjacency + adjacency.T).tocsr()
-    return sp.diags(np.asarray(adjacency.sum(axis=1)).ravel()) - adjacency
+    return graph_laplacian((adjacency + adjacency.T).tocsr())
 
 
 def fit_to_body(vertices: np.ndarray, faces: np.ndarray, query: MeshQuery, ease: float) -> np.ndarray:

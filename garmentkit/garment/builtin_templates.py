@@ -19,7 +19,6 @@ Heights are set relative to the canonical body's keypoints, so the recipes read 
 hips" or "sleeve at mid upper arm".
 """
 
-import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -28,11 +27,9 @@ import trimesh
 from scipy.interpolate import RegularGridInterpolator
 from scipy.spatial import ConvexHull
 
-from garmentkit.atomic import write_png
 from garmentkit.body.model import PART_NAMES, BodyModel
-from garmentkit.config_schema import GarmentBuildConfig
 from garmentkit.errors import ConfigError
-from garmentkit.garment.bundle import PREVIEW_FILE, GarmentSpec, write_bundle
+from garmentkit.garment.assemble import bundle_from_mesh
 from garmentkit.garment.cutting import (
     Field,
     boundary_loops,
@@ -43,8 +40,6 @@ from garmentkit.garment.cutting import (
     plane_field,
     smooth,
 )
-from garmentkit.garment.derive import bind_garment, infer_kind
-from garmentkit.garment.preview import preview_image
 from garmentkit.geometry import MeshQuery
 
 #: Body parts whose cross-sections a draped torso or skirt hangs around (not the arms).
@@ -357,21 +352,15 @@ def make_template(recipe: GarmentRecipe, body: BodyModel, ease_m: float) -> tupl
     return vertices.astype(np.float32), faces.astype(np.int64)
 
 
-def write_generated_bundle(recipe: GarmentRecipe, target: Path, body: BodyModel, build: GarmentBuildConfig) -> Path:
+def write_generated_bundle(recipe: GarmentRecipe, target: Path, body: BodyModel, cfg) -> Path:
     """Make ``recipe``'s template, bind it and write the bundle (with preview) to ``target``.
 
-    ``build`` is the ``garment_build`` config section: contact threshold, smallest ease, skinning size.
+    ``cfg`` is the composed config: ``garment_build`` (contact threshold, smallest ease, skinning
+    size) and ``synth.pose`` (the poses the contact anchors are fitted over).
     """
+    build = cfg.garment_build
     vertices, faces = make_template(recipe, body, build.ease_m)
-    binding = bind_garment(vertices, body, build.contact_threshold_m, build.skin_weights_per_vertex)
-    kind, classes = infer_kind(vertices, binding, body)
     params = {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(recipe).items() if k not in ("name", "description")}
-    spec = GarmentSpec(
-        name=target.name, kind=kind, output_size=len(vertices), segmentation_classes=classes,
-        description=recipe.description, body_model=body.name,
-        source={"generator": f"{__name__}.make_template", "helper_mesh": "helper-tights", "recipe": params,
-                "ease_m": build.ease_m, "contact_threshold_m": build.contact_threshold_m},
-    )
-    with tempfile.TemporaryDirectory() as tmp:
-        preview = write_png(Path(tmp) / PREVIEW_FILE, preview_image(vertices, faces, binding, body, title=target.name))
-        return write_bundle(target, spec, vertices, faces, binding, extra_files={spec.preview: preview})
+    source = {"generator": f"{__name__}.make_template", "helper_mesh": "helper-tights", "recipe": params,
+              "ease_m": build.ease_m, "contact_threshold_m": build.contact_threshold_m}
+    return bundle_from_mesh(target, vertices, faces, body, cfg, description=recipe.description, source=source).path

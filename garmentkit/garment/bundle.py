@@ -31,13 +31,14 @@ import yaml
 
 from garmentkit.errors import BundleError
 from garmentkit.garment.binding import GarmentBinding
-from garmentkit.plugins.registry import BUNDLE_FILE, garment_path
 
 FORMAT_VERSION = 1
 KINDS = ("top", "dress", "skirt", "pants", "other")
 SEGMENTATION_CLASSES = ("upper_clothes", "dress", "skirt", "pants")
 TEMPLATE_FILE = "template.obj"
 DERIVED_FILE = "derived.npz"
+#: The file that makes a folder a garment bundle.
+BUNDLE_FILE = "garment.yaml"
 PREVIEW_FILE = "preview.png"
 
 
@@ -158,11 +159,6 @@ def load_bundle(path: Path) -> GarmentBundle:
     if spec.checkpoint is not None and not (path / spec.checkpoint).is_file():
         _fail(path, f"missing checkpoint {spec.checkpoint}")
     return GarmentBundle(path=path, spec=spec, vertices=vertices, faces=faces, binding=binding)
-
-
-def load_garment(name: str) -> GarmentBundle:
-    """Load the registered garment ``name`` (built-in, added, or from a plugin)."""
-    return load_bundle(garment_path(name))
 
 
 def write_bundle(

@@ -5,6 +5,7 @@ import torch
 
 from garmentkit import body2d
 from garmentkit.body.model import PART_NAMES, BodyModel
+from garmentkit.body.poses import PoseSampler
 from garmentkit.errors import InputError
 from garmentkit.garment.binding import GarmentBinding
 from garmentkit.geometry import MeshQuery
@@ -34,6 +35,8 @@ MIN_REGION_CONTACTS = 3
 #: Poses the contact anchors are fitted over, and the weight of their sum-to-one row.
 ANCHOR_POSES = 64
 _AFFINE_ROW_WEIGHT = 100.0
+#: Segmentation classes of each kind a user may name ("other": inferred from the geometry).
+KIND_CLASSES = {"top": ["upper_clothes"], "dress": ["upper_clothes", "dress"], "skirt": ["skirt"], "pants": ["pants"]}
 #: Share of a garment's vertices that must lie over a body region for it to count as covered.
 MIN_COVER_SHARE = 0.05
 
@@ -53,13 +56,11 @@ def anchor_weights(targets: np.ndarray, keypoints: np.ndarray, names: list[str],
     return weights.astype(np.float32)
 
 
-def anchor_poses(body: BodyModel, count: int = ANCHOR_POSES) -> tuple[np.ndarray, np.ndarray]:
+def anchor_poses(body: BodyModel, pose_cfg, count: int = ANCHOR_POSES) -> tuple[np.ndarray, np.ndarray]:
     """Body vertices (P, V, 3) and ``body2d`` keypoints (P, K, 3) in the canonical pose and ``count``
-    natural poses (the synthesize stage's pose distribution, fixed seed) to fit anchors over."""
-    from garmentkit.config_schema import SynthPoseConfig
-    from garmentkit.synth.samplers import PoseSampler
-
-    sampler = PoseSampler(body, SynthPoseConfig())
+    natural poses drawn from ``pose_cfg`` (the ``synth.pose`` section the training data uses; fixed
+    seed) to fit anchors over."""
+    sampler = PoseSampler(body, pose_cfg)
     rng = np.random.default_rng(0)
     angles = np.stack([sampler.sample(rng) for _ in range(count)])
     with torch.no_grad():
@@ -76,10 +77,11 @@ def _transfer_skinning(body: BodyModel, faces: np.ndarray, bary: np.ndarray, k: 
     return bones.astype(np.int64), weights.astype(np.float32)
 
 
-def bind_garment(vertices: np.ndarray, body: BodyModel, contact_threshold: float, skin_k: int,
+def bind_garment(vertices: np.ndarray, body: BodyModel, contact_threshold: float, skin_k: int, pose_cfg,
                  free: np.ndarray | None = None) -> GarmentBinding:
     """Bind a canonical-frame garment to ``body``; raises ``InputError`` if nothing touches it.
 
+    ``pose_cfg`` is the ``synth.pose`` section whose poses the contact anchors are fitted over;
     ``free`` (M,) bool marks vertices that must not be contacts even when close (free hems).
     """
     query = MeshQuery(body.rest_vertices, body.faces)
@@ -98,7 +100,7 @@ def bind_garment(vertices: np.ndarray, body: BodyModel, contact_threshold: float
         )
     region_names, region_of_contact, region_weights = [], np.zeros(len(contact), dtype=np.int64), []
     keypoint_names = list(body2d.KEYPOINT_NAMES)
-    posed_vertices, posed_keypoints = anchor_poses(body)
+    posed_vertices, posed_keypoints = anchor_poses(body, pose_cfg)
     for part_id in np.unique(parts[contact]):
         members = parts[contact] == part_id
         if members.sum() < MIN_REGION_CONTACTS:

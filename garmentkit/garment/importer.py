@@ -7,29 +7,25 @@ refine the fit, derive its binding and classes (``derive``), write the bundle wi
 
 import hashlib
 import re
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from omegaconf import DictConfig
 
-from garmentkit.atomic import write_png
-from garmentkit.body.model import BodyModel, load_body_model
+from garmentkit.body.model import BodyModel
+from garmentkit.components import load_body_model
 from garmentkit.errors import InputError
 from garmentkit.garment.align import SCALE_SLACK, UNITS, Placement, fit_similarity, fit_to_body, median_distance, place
-from garmentkit.garment.bundle import KINDS, PREVIEW_FILE, GarmentBundle, GarmentSpec, load_bundle, write_bundle
-from garmentkit.garment.derive import bind_garment, infer_kind
+from garmentkit.garment.assemble import bundle_from_mesh
+from garmentkit.garment.bundle import KINDS, PREVIEW_FILE, GarmentBundle, load_bundle
 from garmentkit.garment.hems import free_hems
 from garmentkit.garment.obj_input import ObjMesh, decimate, read_obj, submesh
 from garmentkit.garment.parts import choose_part, split_parts
-from garmentkit.garment.preview import preview_image
 from garmentkit.geometry import MeshQuery
 from garmentkit.paths import user_garments_dir
 from garmentkit.plugins.registry import garment_entries
 
-#: Segmentation classes of each kind the user may name with ``--kind`` ("other": inferred).
-KIND_CLASSES = {"top": ["upper_clothes"], "dress": ["upper_clothes", "dress"], "skirt": ["skirt"], "pants": ["pants"]}
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
 
 
@@ -141,21 +137,13 @@ def import_garment(path: Path, options: ImportOptions, cfg: DictConfig) -> Impor
     residual = median_distance(aligned, query)
     _check_residual(residual, cfg)
     vertices = fit_to_body(aligned, garment.faces, query, cfg.garment_build.ease_m).astype(np.float32)
-    threshold = cfg.garment_build.contact_threshold_m
-    free = free_hems(garment.faces, query.closest(vertices).distance, threshold)
-    binding = bind_garment(vertices, body, threshold, cfg.garment_build.skin_weights_per_vertex, free=free)
-    kind, classes = infer_kind(vertices, binding, body)
-    if options.kind is not None and options.kind != kind:
-        notes.append(f"kind {options.kind} (given) instead of {kind} (inferred)")
-        kind, classes = options.kind, KIND_CLASSES.get(options.kind, classes)
-
+    free = free_hems(garment.faces, query.closest(vertices).distance, cfg.garment_build.contact_threshold_m)
     source = {"obj": str(path.resolve()), "sha256": hashlib.sha256(path.read_bytes()).hexdigest(),
               "units": placement.units, "up_axis": placement.up_axis, "part": index,
               "scale": round(transform.scale, 6), "fit_residual_m": round(residual, 5)}
-    spec = GarmentSpec(name=name, kind=kind, output_size=len(vertices), segmentation_classes=classes,
-                       description=f"imported from {path.name}" + (f" (part {index})" if index is not None else ""),
-                       source=source)
-    with tempfile.TemporaryDirectory() as tmp:
-        preview = write_png(Path(tmp) / PREVIEW_FILE, preview_image(vertices, garment.faces, binding, body, title=name))
-        write_bundle(target, spec, vertices, garment.faces, binding, extra_files={PREVIEW_FILE: preview})
+    description = f"imported from {path.name}" + (f" (part {index})" if index is not None else "")
+    written = bundle_from_mesh(target, vertices, garment.faces, body, cfg, description=description, source=source,
+                               kind=options.kind, free=free)
+    if written.kind != written.inferred_kind:
+        notes.append(f"kind {written.kind} (given) instead of {written.inferred_kind} (inferred)")
     return ImportResult(load_bundle(target), target / PREVIEW_FILE, notes)

@@ -16,6 +16,7 @@ from scipy.sparse.csgraph import connected_components
 
 from garmentkit.errors import InputError
 from garmentkit.garment.cutting import face_edges
+from garmentkit.geometry import nondegenerate
 from garmentkit.o3d import open3d
 
 _INDEX_SUFFIX = re.compile(rb"/\S*")  # "12/5/7" -> "12": keep the position index only
@@ -115,11 +116,8 @@ def clean_mesh(mesh: ObjMesh, path: Path) -> ObjMesh:
         raise InputError(f"{path}: the mesh has NaN or infinite vertex coordinates")
     first, weld = _unique_rows(mesh.vertices + 0.0)  # + 0.0: -0.0 and 0.0 weld together
     positions, faces = mesh.vertices[first], weld[mesh.faces]
-    faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])]
+    faces = nondegenerate(positions, faces)
     faces = faces[np.sort(_unique_rows(np.sort(faces, axis=1))[0])]
-    area = np.linalg.norm(np.cross(positions[faces[:, 1]] - positions[faces[:, 0]],
-                                   positions[faces[:, 2]] - positions[faces[:, 0]]), axis=1)
-    faces = faces[area > 0]
     if len(faces) == 0:
         raise InputError(f"{path}: the mesh has no faces with area")
     return submesh(positions, faces)

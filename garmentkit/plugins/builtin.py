@@ -1,11 +1,15 @@
-"""The built-in garments and components, registered through the same hooks as any plugin."""
+"""The built-in garments and components, registered through the same hooks as any plugin.
+
+The plugin manager loads this module by name like any plugin (``manager.BUILTIN_MODULE``); the
+factories import what they build only when called.
+"""
 
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from garmentkit.paths import BUILTIN_GARMENTS_DIR, user_garments_dir
-from garmentkit.plugins.hookspecs import hookimpl
+from garmentkit.plugins.hookspecs import ComponentSpec, hookimpl
 
 
 def _anny_body_model() -> Any:
@@ -26,6 +30,12 @@ def _skin_clothing_segmenter() -> Any:
     return SkinClothingSegmenter()
 
 
+def _synthesize_stage() -> Any:
+    from garmentkit.synth.stage import SynthesizeStage
+
+    return SynthesizeStage()
+
+
 @hookimpl
 def register_garments(register: Callable[[Path], None]) -> None:
     register(BUILTIN_GARMENTS_DIR)
@@ -33,7 +43,10 @@ def register_garments(register: Callable[[Path], None]) -> None:
 
 
 @hookimpl
-def register_components(register: Callable[[str, str, Callable[..., Any]], None]) -> None:
-    register("body_model", "anny", _anny_body_model)
-    register("detector", "mediapipe", _mediapipe_detector)
-    register("clothing_segmenter", "skin", _skin_clothing_segmenter)
+def register_components(register: Callable[[ComponentSpec], None]) -> None:
+    register(ComponentSpec("body_model", "anny", _anny_body_model, "anny (Apache-2.0, MakeHuman-based), ships its data"))
+    register(ComponentSpec("detector", "mediapipe", _mediapipe_detector, "MediaPipe Pose (bundled full model) + face detector"))
+    register(ComponentSpec("clothing_segmenter", "skin", _skin_clothing_segmenter,
+                           "clothing = person mask minus a skin-colour model seeded from face and hands"))
+    register(ComponentSpec("stage", "synthesize", _synthesize_stage,
+                           "synthetic training set: posed bodies, deformed garment, cameras, 2D body input (sharded, resumable)"))

@@ -1,4 +1,4 @@
-"""Hook specifications a garmentkit plugin can implement.
+"""Hook specifications a garmentkit plugin can implement, and the spec a component is registered with.
 
 A plugin is a module with functions decorated by ``garmentkit.plugins.hookspecs.hookimpl``,
 declared under the entry-point group ``garmentkit`` in its ``pyproject.toml``::
@@ -11,6 +11,7 @@ these same hooks (``garmentkit.plugins.builtin``).
 """
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +21,33 @@ PROJECT = "garmentkit"
 hookspec = pluggy.HookspecMarker(PROJECT)
 hookimpl = pluggy.HookimplMarker(PROJECT)
 
+#: The kinds of replaceable component, and what a factory of each kind returns.
+COMPONENT_KINDS: dict[str, str] = {
+    "body_model": "a garmentkit.body.BodyModel",
+    "detector": "a 2D pose + person-mask detector (garmentkit.frontend.detector.Detector)",
+    "clothing_segmenter": "a clothing-silhouette estimator (garmentkit.frontend.clothing.ClothingSegmenter)",
+    "stage": "a pipeline stage (garmentkit.stages.Stage): a garment bundle and a config in, files out",
+}
+
+
+@dataclass(frozen=True)
+class ComponentSpec:
+    """One registered component: config keys choose it by ``kind`` and ``name`` (e.g.
+    ``body.model=my_body``); ``factory()`` builds it. A bad kind or name fails at registration."""
+
+    kind: str
+    name: str
+    factory: Callable[[], Any]
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind not in COMPONENT_KINDS:
+            raise ValueError(f"unknown component kind '{self.kind}' (kinds: {', '.join(sorted(COMPONENT_KINDS))})")
+        if not isinstance(self.name, str) or not self.name.strip() or any(c.isspace() or c in "=," for c in self.name):
+            raise ValueError(f"{self.kind} name {self.name!r} must be a non-empty word (no spaces, '=' or ',')")
+        if not callable(self.factory):
+            raise ValueError(f"{self.kind} '{self.name}': factory {self.factory!r} is not callable")
+
 
 @hookspec
 def register_garments(register: Callable[[Path], None]) -> None:
@@ -27,13 +55,11 @@ def register_garments(register: Callable[[Path], None]) -> None:
 
 
 @hookspec
-def register_components(register: Callable[[str, str, Callable[..., Any]], None]) -> None:
-    """Register replaceable components as ``register(kind, name, factory)``.
+def register_components(register: Callable[[ComponentSpec], None]) -> None:
+    """Register replaceable components as ``register(ComponentSpec(kind, name, factory, description))``.
 
-    Kinds used by garmentkit: ``body_model`` (factory() -> BodyModel), ``detector`` (2D pose +
-    person mask), ``clothing_segmenter`` (clothing silhouette), and ``stage`` (synthesize, train,
-    refine, export...). Config keys choose a component by name, so a plugin replaces a built-in
-    by registering another name and the user selecting it (e.g. ``body.model=my_body``).
+    Kinds are the keys of ``COMPONENT_KINDS``. A plugin replaces a built-in by registering another
+    name and the user selecting it in the config.
     """
 
 

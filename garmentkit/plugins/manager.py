@@ -1,19 +1,78 @@
 """The plugin manager: built-ins plus every installed ``garmentkit`` entry point.
 
-A plugin that fails to import is reported in one line on stderr and skipped. Set
-``GARMENTKIT_NO_PLUGINS=1`` to load only the built-ins.
+Hooks are called through pluggy one plugin at a time (``call_plugin``), so a plugin whose hook
+raises is reported in one line on stderr and skipped without hiding the others. A plugin that fails
+to import, or whose ``register_*`` hooks fail when first tried, is reported once and unregistered.
+Set ``GARMENTKIT_NO_PLUGINS=1`` to load only the built-ins.
 """
 
 import functools
+import importlib
 import importlib.metadata
 import os
 import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import pluggy
 
-from garmentkit.plugins import builtin, hookspecs
+from garmentkit.plugins import hookspecs
 
 ENTRY_POINT_GROUP = "garmentkit"
+BUILTIN_NAME = "garmentkit.builtin"
+#: The built-in plugin, loaded by name like an entry point (it sits above everything it registers).
+BUILTIN_MODULE = "garmentkit.plugins.builtin"
+
+
+def reason(exc: BaseException) -> str:
+    """An exception as one short line."""
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def warn(message: str) -> None:
+    print(f"warning: {message}", file=sys.stderr)
+
+
+def call_plugin(pm: pluggy.PluginManager, plugin: Any, hook: str, **kwargs: Any) -> bool:
+    """Call ``hook`` of ``plugin`` alone through pluggy; False (and one warning line) if it raised."""
+    others = [p for p in pm.get_plugins() if p is not plugin]
+    try:
+        pm.subset_hook_caller(hook, remove_plugins=others)(**kwargs)
+    except Exception as exc:  # a broken third-party plugin must not break garmentkit
+        warn(f"plugin '{pm.get_name(plugin)}' skipped: {hook}: {reason(exc)}")
+        return False
+    return True
+
+
+def implementers(pm: pluggy.PluginManager, hook: str) -> list[Any]:
+    """Plugins implementing ``hook``, garmentkit's built-ins first, then in registration order
+    (pluggy's ``get_hookimpls()`` lists registration order, moved by ``tryfirst``/``trylast``)."""
+    plugins = list(dict.fromkeys(impl.plugin for impl in getattr(pm.hook, hook).get_hookimpls()))
+    return sorted(plugins, key=lambda plugin: pm.get_name(plugin) != BUILTIN_NAME)
+
+
+def check_path(item: Any) -> Path:
+    """What ``register_garments`` may register: a path."""
+    if not isinstance(item, (str, os.PathLike)):
+        raise TypeError(f"register_garments takes a folder path, not {type(item).__name__}")
+    return Path(item)
+
+
+def check_spec(item: Any) -> hookspecs.ComponentSpec:
+    """What ``register_components`` may register: a ``ComponentSpec``."""
+    if not isinstance(item, hookspecs.ComponentSpec):
+        raise TypeError(f"register_components takes a garmentkit.plugins.hookspecs.ComponentSpec, not {type(item).__name__}")
+    return item
+
+
+#: Hooks tried once when a plugin loads (cheap: they only name things), with what checks each item.
+CHECKED_HOOKS: dict[str, Callable[[Any], Any]] = {"register_garments": check_path, "register_components": check_spec}
+
+
+def _works(pm: pluggy.PluginManager, plugin: Any) -> bool:
+    return all(call_plugin(pm, plugin, hook, register=check) for hook, check in CHECKED_HOOKS.items()
+               if plugin in implementers(pm, hook))
 
 
 def _load_entry_points(pm: pluggy.PluginManager) -> None:
@@ -23,9 +82,11 @@ def _load_entry_points(pm: pluggy.PluginManager) -> None:
         try:
             plugin = entry_point.load()
             pm.register(plugin, name=entry_point.name)
-        except Exception as exc:  # a broken third-party plugin must not break garmentkit
-            reason = " ".join(str(exc).split()) or type(exc).__name__
-            print(f"warning: plugin '{entry_point.name}' ({entry_point.value}) skipped: {reason}", file=sys.stderr)
+        except Exception as exc:
+            warn(f"plugin '{entry_point.name}' ({entry_point.value}) skipped: {reason(exc)}")
+            continue
+        if not _works(pm, plugin):
+            pm.unregister(plugin)
 
 
 @functools.cache
@@ -33,7 +94,7 @@ def plugin_manager() -> pluggy.PluginManager:
     """The process-wide plugin manager, built on first use."""
     pm = pluggy.PluginManager(hookspecs.PROJECT)
     pm.add_hookspecs(hookspecs)
-    pm.register(builtin, name="garmentkit.builtin")
+    pm.register(importlib.import_module(BUILTIN_MODULE), name=BUILTIN_NAME)
     if not os.environ.get("GARMENTKIT_NO_PLUGINS"):
         _load_entry_points(pm)
     return pm

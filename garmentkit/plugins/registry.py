@@ -1,18 +1,17 @@
-"""Look-ups over what the plugins registered: garment bundles and named components."""
+"""Look-ups over what the plugins registered: garment bundles and named components.
 
-import sys
-from collections.abc import Callable
+Each plugin's hook is called on its own (``manager.call_plugin``): the built-ins first, so they win
+name clashes whatever order pluggy keeps the hooks in, and a plugin whose hook raises is skipped
+with one warning line.
+"""
+
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
-
-import pluggy
 
 from garmentkit.errors import BundleError, ConfigError
-from garmentkit.plugins import builtin
-from garmentkit.plugins.manager import plugin_manager
-
-BUNDLE_FILE = "garment.yaml"
+from garmentkit.garment.bundle import BUNDLE_FILE
+from garmentkit.plugins.hookspecs import COMPONENT_KINDS, ComponentSpec
+from garmentkit.plugins.manager import call_plugin, check_path, check_spec, implementers, plugin_manager, warn
 
 
 @dataclass(frozen=True)
@@ -24,8 +23,15 @@ class GarmentEntry:
     plugin: str
 
 
+@dataclass(frozen=True)
+class ComponentEntry:
+    """A registered component and the plugin that registered it."""
+
+    spec: ComponentSpec
+    plugin: str
+
+
 def _bundle_dirs(path: Path) -> list[Path]:
-    path = Path(path)
     if (path / BUNDLE_FILE).is_file():
         return [path]
     if not path.is_dir():
@@ -33,29 +39,26 @@ def _bundle_dirs(path: Path) -> list[Path]:
     return sorted(p for p in path.iterdir() if (p / BUNDLE_FILE).is_file())
 
 
-def _builtin_first(hook: pluggy.HookCaller) -> list[pluggy.HookImpl]:
-    """A hook's implementations, garmentkit's built-ins first, then plugins in registration order.
-
-    pluggy's ``get_hookimpls()`` lists them in registration order (it *calls* them in reverse), and
-    a plugin's ``tryfirst``/``trylast`` moves it in that list, so the built-ins are put first here.
-    """
-    return sorted(hook.get_hookimpls(), key=lambda impl: impl.plugin is not builtin)
+def _collect(hook: str, check) -> list[tuple[str, list]]:
+    """(plugin name, what it registered) for each plugin whose ``hook`` ran without error."""
+    pm = plugin_manager()
+    found = []
+    for plugin in implementers(pm, hook):
+        items: list = []
+        if call_plugin(pm, plugin, hook, register=lambda item: items.append(check(item))):
+            found.append((pm.get_name(plugin) or "?", items))
+    return found
 
 
 def garment_entries() -> dict[str, GarmentEntry]:
     """All registered garments by name; on a name clash the built-ins win, then the first plugin."""
     entries: dict[str, GarmentEntry] = {}
-    pm = plugin_manager()
-    for impl in _builtin_first(pm.hook.register_garments):
-        plugin_name = pm.get_name(impl.plugin) or "?"
-        found: list[Path] = []
-        impl.function(register=found.append)
-        for bundle_dir in (d for path in found for d in _bundle_dirs(path)):
+    for plugin_name, paths in _collect("register_garments", check_path):
+        for bundle_dir in (d for path in paths for d in _bundle_dirs(path)):
             name = bundle_dir.name
             if name in entries:
                 if entries[name].path.resolve() != bundle_dir.resolve():
-                    print(f"warning: garment '{name}' from {plugin_name} ignored: "
-                          f"the name is already taken by {entries[name].path}", file=sys.stderr)
+                    warn(f"garment '{name}' from {plugin_name} ignored: the name is already taken by {entries[name].path}")
                 continue
             entries[name] = GarmentEntry(name, bundle_dir, plugin_name)
     return entries
@@ -70,22 +73,21 @@ def garment_path(name: str) -> Path:
     return entries[name].path
 
 
-def components(kind: str) -> dict[str, Callable[..., Any]]:
-    """Registered factories of one kind (``body_model``, ``detector``, ...) by name."""
-    found: dict[str, Callable[..., Any]] = {}
-
-    def register(component_kind: str, name: str, factory: Callable[..., Any]) -> None:
-        if component_kind == kind:
-            found.setdefault(name, factory)
-
-    for impl in _builtin_first(plugin_manager().hook.register_components):
-        impl.function(register=register)
+def component_entries(kind: str) -> dict[str, ComponentEntry]:
+    """Registered components of one kind by name; on a clash the built-ins win, then the first plugin."""
+    if kind not in COMPONENT_KINDS:
+        raise ValueError(f"unknown component kind '{kind}'")
+    found: dict[str, ComponentEntry] = {}
+    for plugin_name, specs in _collect("register_components", check_spec):
+        for spec in specs:
+            if spec.kind == kind:
+                found.setdefault(spec.name, ComponentEntry(spec, plugin_name))
     return found
 
 
-def component(kind: str, name: str) -> Callable[..., Any]:
-    """The factory registered as ``name`` for ``kind``, or a ``ConfigError`` listing the choices."""
-    found = components(kind)
+def component(kind: str, name: str) -> ComponentSpec:
+    """The spec registered as ``name`` for ``kind``, or a ``ConfigError`` listing the choices."""
+    found = component_entries(kind)
     if name not in found:
         raise ConfigError(f"unknown {kind} '{name}' (registered: {', '.join(sorted(found)) or 'none'})")
-    return found[name]
+    return found[name].spec

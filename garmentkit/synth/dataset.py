@@ -11,6 +11,7 @@ with the expected sample count is finished and skipped. Arrays are plain ``.npz`
 ``allow_pickle=False``); masks are bit-packed along their last axis (``load_shard`` unpacks them).
 """
 
+import functools
 import hashlib
 import json
 import math
@@ -28,7 +29,12 @@ from tqdm import tqdm
 
 from garmentkit import body2d
 from garmentkit.atomic import atomic_path, write_text_atomic
+from garmentkit.body.model import BodyModel
+from garmentkit.body.poses import PoseSampler
+from garmentkit.components import load_body_model
 from garmentkit.errors import ConfigError, InputError
+from garmentkit.garment.bundle import GarmentBundle, load_bundle
+from garmentkit.synth.sample import SampleGenerator
 
 FORMAT_VERSION = 1
 CONFIG_FILE = "config.json"
@@ -197,20 +203,37 @@ def write_manifest(p: Plan, info: dict) -> dict:
     return manifest
 
 
-# Local workers: each process builds its generator on its first shard (so a failure reaches the
-# parent as that task's exception rather than a pool that keeps restarting workers).
-_worker: dict = {}
+class _ShardWorker:
+    """What a worker process keeps between shards: the config, the garment's folder and the sample
+    generator, built on the first shard (so a failure reaches the parent as that task's exception
+    rather than a pool that keeps restarting workers)."""
 
+    def __init__(self, config: dict, bundle_dir: str) -> None:
+        self.cfg = OmegaConf.create(config)
+        self.bundle_dir = bundle_dir
 
-def _run_shard(job: tuple[dict, int, int, str]) -> int:
-    config, shard, count, folder = job
-    if "generator" not in _worker:
+    @functools.cached_property
+    def generator(self) -> SampleGenerator:
         import torch
 
         torch.set_num_threads(1)
-        cfg = OmegaConf.create(config)
-        _worker["cfg"], _worker["generator"] = cfg, build_generator(cfg)
-    return _make_and_write(_worker["generator"], _worker["cfg"], shard, count, folder)
+        return SampleGenerator(load_bundle(Path(self.bundle_dir)), load_body_model(self.cfg.body.model), self.cfg)
+
+    def run(self, shard: int, count: int, folder: str) -> int:
+        return _make_and_write(self.generator, self.cfg, shard, count, folder)
+
+
+#: The worker of this process (in a worker process: set by the pool's initializer).
+_process_worker: _ShardWorker | None = None
+
+
+def _start_worker(config: dict, bundle_dir: str) -> None:
+    global _process_worker
+    _process_worker = _ShardWorker(config, bundle_dir)
+
+
+def _run_shard(job: tuple[int, int, str]) -> int:
+    return _process_worker.run(*job)
 
 
 @contextmanager
@@ -229,19 +252,8 @@ def _single_threaded_children() -> Iterator[None]:
                 os.environ[name] = value
 
 
-def build_generator(cfg: DictConfig):
-    """The configured garment's ``SampleGenerator``."""
-    from garmentkit.body.model import load_body_model
-    from garmentkit.garment.bundle import load_garment
-    from garmentkit.synth.sample import SampleGenerator
-
-    return SampleGenerator(load_garment(cfg.garment), load_body_model(cfg.body.model), cfg)
-
-
-def dataset_info(cfg: DictConfig, bundle, body) -> dict:
+def dataset_info(cfg: DictConfig, bundle: GarmentBundle, body: BodyModel) -> dict:
     """Names and array layout that readers of the data set need (stored in the manifest)."""
-    from garmentkit.synth.samplers import PoseSampler
-
     return {
         "garment": bundle.name,
         "resolution": cfg.synth.resolution,
@@ -254,15 +266,11 @@ def dataset_info(cfg: DictConfig, bundle, body) -> dict:
     }
 
 
-def synthesize(cfg: DictConfig, progress: bool = True, on_shard: Callable[[int], None] | None = None) -> tuple[Path, dict]:
-    """Make the missing shards of this run's selection; return the folder and the manifest.
-
-    ``on_shard(samples)`` is called as each shard is written (e.g. to time a run).
-    """
-    from garmentkit.body.model import load_body_model
-    from garmentkit.garment.bundle import load_garment
-
-    bundle = load_garment(cfg.garment)
+def synthesize(cfg: DictConfig, bundle: GarmentBundle, body: BodyModel, progress: bool = True,
+               on_shard: Callable[[int], None] | None = None) -> tuple[Path, dict, int]:
+    """Make the missing shards of this run's selection of ``bundle``'s data set; return the folder,
+    the manifest and how many samples this call made. ``on_shard(samples)`` is called as each shard
+    is written (e.g. to time a run)."""
     p = plan(cfg, bundle)
     _prepare_folder(p)
     todo = [(i, p.shard_sizes[i], str(p.folder)) for i in p.selected
@@ -272,17 +280,17 @@ def synthesize(cfg: DictConfig, progress: bool = True, on_shard: Callable[[int],
     workers = min(cfg.synth.workers, len(todo))
     with bar:
         if workers <= 1:
-            generator = build_generator(cfg)
+            generator = SampleGenerator(bundle, body, cfg)
             for job in todo:
                 count = _make_and_write(generator, cfg, *job)
                 bar.update(count)
                 if on_shard:
                     on_shard(count)
         else:
-            config = OmegaConf.to_container(cfg, resolve=True)
-            with _single_threaded_children(), multiprocessing.get_context("spawn").Pool(workers) as pool:
-                for count in pool.imap_unordered(_run_shard, [(config, *job) for job in todo]):
+            initargs = (OmegaConf.to_container(cfg, resolve=True), str(bundle.path))
+            with _single_threaded_children(), multiprocessing.get_context("spawn").Pool(workers, _start_worker, initargs) as pool:
+                for count in pool.imap_unordered(_run_shard, todo):
                     bar.update(count)
                     if on_shard:
                         on_shard(count)
-    return p.folder, write_manifest(p, dataset_info(cfg, bundle, load_body_model(cfg.body.model)))
+    return p.folder, write_manifest(p, dataset_info(cfg, bundle, body)), sum(job[1] for job in todo)

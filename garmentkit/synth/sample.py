@@ -37,8 +37,9 @@ from garmentkit.errors import BundleError
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.geometry import MeshQuery
 from garmentkit.render.raycast import Mesh, Scene, weak_perspective_rays
-from garmentkit.synth.body_surface import RAYCAST_SHARE, face_parts, reduced_faces
-from garmentkit.synth.samplers import CameraSampler, PoseSampler, ShapeSampler
+from garmentkit.body.poses import PoseSampler
+from garmentkit.synth.body_surface import BodySurfaces, face_parts
+from garmentkit.synth.samplers import CameraSampler
 from garmentkit.synth.solver import GarmentSolver
 
 #: Distance in front of the image plane that keypoint rays start from, metres.
@@ -79,8 +80,8 @@ class SampleGenerator:
         # plain dataclasses (from a typed or an untyped config): far faster attribute access per draw
         synth = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(SynthConfig), cfg.synth))
         self.bundle, self.body, self.synth = bundle, body, synth
-        self.solver = GarmentSolver(bundle, body, synth.solver)
-        self.shapes = ShapeSampler(body, synth.shape)
+        self.surfaces = BodySurfaces.of(body)
+        self.solver = GarmentSolver(bundle, body, synth.solver, self.surfaces.collision)
         self.poses = PoseSampler(body, synth.pose)
         self.cameras = CameraSampler(synth.camera, cfg.detect.crop_padding)
         names = list(body.keypoint_names)
@@ -89,8 +90,7 @@ class SampleGenerator:
             raise BundleError(f"garment '{bundle.name}' was bound to other keypoints than {body2d.__name__}.KEYPOINT_NAMES; re-derive it")
         self._anchor_weights = binding.region_keypoint_weights.astype(np.float32)
         self._regions = list(binding.regions().values())
-        self._surface = reduced_faces(body, RAYCAST_SHARE)  # ray casting only
-        self._face_parts = face_parts(body, self._surface)
+        self._face_parts = face_parts(body, self.surfaces.raycast)
         selected = body2d.body_keypoints_3d(body.rest_keypoints, names)
         depth = MeshQuery(body.rest_vertices, body.faces).closest(selected).distance
         self._kp_tolerance = 2.0 * depth + 0.03  # how far behind the surface in front a joint may lie
@@ -101,7 +101,7 @@ class SampleGenerator:
         samples = []
         for start in range(0, len(rngs), self.synth.batch_size):
             batch = rngs[start:start + self.synth.batch_size]
-            shapes = np.stack([self.shapes.sample(rng) for rng in batch])
+            shapes = np.stack([self.body.sample_shape(rng, self.synth.shape) for rng in batch])
             angles = np.stack([self.poses.sample(rng) for rng in batch])
             with torch.no_grad():
                 state = self.body.forward(self.poses.transforms(angles), torch.from_numpy(shapes))
@@ -134,7 +134,7 @@ class SampleGenerator:
         camera = self._camera(rng, np.concatenate([body_vertices, garment]))
         resolution = self.synth.resolution
 
-        scene = Scene([Mesh(body_vertices, self._surface), Mesh(garment, self.bundle.faces)])
+        scene = Scene([Mesh(body_vertices, self.surfaces.raycast), Mesh(garment, self.bundle.faces)])
         origins, forward = weak_perspective_rays(rotation_matrix(camera.euler)[0].numpy(), float(camera.scale[0]),
                                                  camera.translation[0].numpy(), resolution)
         mesh_id = scene.cast(origins, forward).mesh_id.reshape(resolution, resolution)

@@ -8,7 +8,7 @@ The crop top is the built-in T-shirt recipe with shorter sleeves and the hem abo
 
 from pathlib import Path
 
-from garmentkit.body.model import load_body_model
+from garmentkit.components import load_body_model
 from garmentkit.config import load_config
 from garmentkit.garment.builtin_templates import GarmentRecipe, write_generated_bundle
 
@@ -19,7 +19,7 @@ CROPTOP = GarmentRecipe("croptop", "cropped T-shirt: short sleeves, hem above th
 
 def main() -> None:
     cfg = load_config()
-    target = write_generated_bundle(CROPTOP, GARMENTS_DIR / CROPTOP.name, load_body_model(cfg.body.model), cfg.garment_build)
+    target = write_generated_bundle(CROPTOP, GARMENTS_DIR / CROPTOP.name, load_body_model(cfg.body.model), cfg)
     print(f"wrote {target}")
 
 

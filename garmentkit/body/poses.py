@@ -1,0 +1,127 @@
+"""Natural body poses: per-joint angle ranges on the bones of a body model's ``Rig``.
+
+Every draw comes from a ``numpy.random.Generator`` it is given, so a pose is a pure function of its
+seed. Distributions come from the ``synth.pose`` config section (``config_schema.SynthPoseConfig``).
+
+Pose parameters (``BodyModel.forward``): each entry of the ``(B, J, 4, 4)`` pose is a rotation
+about world-aligned axes at the bone's head, applied in the frame its parent carries; identity is
+the A-pose. Angles are drawn per degree of freedom from a triangular distribution
+``[min, mode, max]`` (degrees, relative to the A-pose), the left and right limbs independently; the
+right side's rotations are the mirror images of left-side ones. Global orientation stays in the
+camera (its yaw covers the full circle), so the body, and so ``ΔM``, is always in the canonical frame.
+"""
+
+import numpy as np
+import torch
+from scipy.spatial.transform import Rotation
+
+from garmentkit.body.model import BodyModel
+
+#: Mirror across the body's sagittal plane (x -> -x).
+MIRROR = np.diag([-1.0, 1.0, 1.0])
+_X, _Y, _Z = np.eye(3)
+ARM_MODES = ("down", "out", "raised")
+LEG_MODES = ("standing", "walking", "crouching")
+TRUNK_DOFS = ("spine_flexion", "spine_side", "spine_twist", "neck_flexion", "neck_side", "neck_twist")
+ARM_DOFS = ("clavicle_raise", "shoulder_raise", "shoulder_forward", "shoulder_twist", "elbow_bend")
+#: Arm angles whose ranges depend on the arm's mode (the others are shared by all modes).
+ARM_MODE_DOFS = ("shoulder_raise", "shoulder_forward", "elbow_bend")
+LEG_DOFS = ("hip_forward", "hip_side", "hip_twist", "knee_bend")
+
+
+def axis_rotation(axis: np.ndarray, degrees: float) -> np.ndarray:
+    """(3, 3) rotation by ``degrees`` about ``axis`` (right-handed)."""
+    return Rotation.from_rotvec(np.radians(degrees) * np.asarray(axis) / np.linalg.norm(axis)).as_matrix()
+
+
+def triangular(rng: np.random.Generator, spec: list[float]) -> float:
+    """One draw from a ``[min, mode, max]`` triangular distribution (a point when min == max)."""
+    low, mode, high = spec
+    return float(low) if high <= low else float(rng.triangular(low, mode, high))
+
+
+class PoseSampler:
+    """Natural poses as ``(B, J, 4, 4)`` pose parameters of any body model, from per-joint angle
+    ranges applied to the bones of its ``Rig``.
+
+    ``sample`` returns the drawn angles (a flat vector, names in ``angle_names``); ``transforms``
+    turns angles into pose parameters, so a stored sample's body can be rebuilt exactly.
+    """
+
+    angle_names: tuple[str, ...] = (
+        *TRUNK_DOFS, *(f"{side}_{dof}" for side in ("left", "right") for dof in ARM_DOFS + LEG_DOFS),
+        "left_arm_mode", "right_arm_mode", "leg_mode",
+    )
+
+    def __init__(self, body: BodyModel, cfg) -> None:
+        self.cfg = cfg
+        self.bone_count = len(body.bone_labels)
+        self._rig = rig = body.rig
+        joints = body.rest_joints
+        left = {role: bones[0] for role, bones in rig.limbs.items()}
+        upper_arm = joints[left["forearm"]] - joints[left["upperarm"]]
+        self._arm_axis = upper_arm / np.linalg.norm(upper_arm)
+        self._elbow_axis = np.cross(self._arm_axis, -_Y)  # positive bend brings the forearm forward
+        thigh = joints[left["calf"]] - joints[left["thigh"]]
+        self._thigh_axis = thigh / np.linalg.norm(thigh)
+
+    def sample(self, rng: np.random.Generator) -> np.ndarray:
+        """(len(angle_names),) float32 angles in degrees; the ``*_mode`` entries are indices into
+        ARM_MODES and LEG_MODES.
+
+        Arms: each arm draws a mode (down, out, raised) and that mode's angles. Legs: a mode
+        (standing, walking, crouching) is drawn, then a random leg takes the mode's ``lead`` ranges
+        and the other its ``trail`` ranges, each leg drawing its own angles.
+        """
+        cfg = self.cfg
+        values = {name: triangular(rng, getattr(cfg, name)) for name in TRUNK_DOFS}
+        for side in ("left", "right"):
+            arm = int(rng.choice(len(ARM_MODES), p=np.asarray(cfg.arm_modes) / np.sum(cfg.arm_modes)))
+            values[f"{side}_arm_mode"] = float(arm)
+            for dof in ARM_DOFS:
+                owner = getattr(cfg, ARM_MODES[arm]) if dof in ARM_MODE_DOFS else cfg
+                values[f"{side}_{dof}"] = triangular(rng, getattr(owner, dof))
+            for dof in ("hip_side", "hip_twist"):
+                values[f"{side}_{dof}"] = triangular(rng, getattr(cfg, dof))
+        mode = int(rng.choice(len(LEG_MODES), p=np.asarray(cfg.leg_modes) / np.sum(cfg.leg_modes)))
+        legs = getattr(cfg, LEG_MODES[mode])
+        lead = "left" if rng.uniform() < 0.5 else "right"
+        for side in ("left", "right"):
+            role = "lead" if side == lead else "trail"
+            values[f"{side}_hip_forward"] = triangular(rng, getattr(legs, f"{role}_hip"))
+            values[f"{side}_knee_bend"] = triangular(rng, getattr(legs, f"{role}_knee"))
+        values["spine_flexion"] += triangular(rng, legs.spine_flexion)
+        values["leg_mode"] = float(mode)
+        return np.array([values[n] for n in self.angle_names], dtype=np.float32)
+
+    def _side(self, angles: dict[str, float], side: str) -> dict[int, np.ndarray]:
+        """Left-side-convention rotations of one side's bones, by bone index."""
+        a = {dof: angles[f"{side}_{dof}"] for dof in ARM_DOFS + LEG_DOFS}
+        shoulder = (axis_rotation(-_X, a["shoulder_forward"]) @ axis_rotation(-_Y, a["shoulder_raise"])
+                    @ axis_rotation(self._arm_axis, a["shoulder_twist"]))
+        hip = axis_rotation(-_X, a["hip_forward"]) @ axis_rotation(-_Y, a["hip_side"]) @ axis_rotation(self._thigh_axis, a["hip_twist"])
+        bone = {role: pair[0 if side == "left" else 1] for role, pair in self._rig.limbs.items()}
+        return {
+            bone["clavicle"]: axis_rotation(-_Y, a["clavicle_raise"]),
+            bone["upperarm"]: shoulder,
+            bone["forearm"]: axis_rotation(self._elbow_axis, a["elbow_bend"]),
+            bone["thigh"]: hip,
+            bone["calf"]: axis_rotation(_X, a["knee_bend"]),
+        }
+
+    def transforms(self, angles: np.ndarray) -> torch.Tensor:
+        """(B, J, 4, 4) float32 pose parameters for (B, len(angle_names)) angle vectors."""
+        angles = np.atleast_2d(angles)
+        pose = np.tile(np.eye(4, dtype=np.float32), (len(angles), self.bone_count, 1, 1))
+        for b, row in enumerate(angles):
+            named = dict(zip(self.angle_names, row.tolist()))
+            for bones, prefix in ((self._rig.spine, "spine"), (self._rig.neck, "neck")):
+                for bone, share in bones.items():
+                    rot = (axis_rotation(_X, share * named[f"{prefix}_flexion"])
+                           @ axis_rotation(_Y, share * named[f"{prefix}_side"])
+                           @ axis_rotation(_Z, share * named[f"{prefix}_twist"]))
+                    pose[b, bone, :3, :3] = rot
+            for side in ("left", "right"):
+                for bone, rot in self._side(named, side).items():
+                    pose[b, bone, :3, :3] = rot if side == "left" else MIRROR @ rot @ MIRROR
+        return torch.from_numpy(pose)
