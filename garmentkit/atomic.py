@@ -1,6 +1,7 @@
 """Atomic file writes: a reader sees the old file or the complete new one, never a partial one."""
 
 import os
+import shutil
 import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -48,3 +49,27 @@ def write_png(target: Path, image) -> Path:
         raise OSError(f"could not encode a PNG for {target}")
     write_atomic(Path(target), lambda tmp: tmp.write_bytes(data.tobytes()))
     return Path(target)
+
+
+def write_folder_atomic(target: Path, build: Callable[[Path], None]) -> Path:
+    """Call ``build(staging)`` to fill a temporary folder beside ``target``, then put it in
+    ``target``'s place: a reader sees the old folder or the complete new one, never half of one."""
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    try:
+        build(staging)
+        for path in staging.rglob("*"):
+            if path.is_file():
+                _fsync(path)
+        if target.exists():
+            old = target.with_name(f".{target.name}.old")
+            shutil.rmtree(old, ignore_errors=True)
+            target.rename(old)
+            staging.rename(target)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            staging.rename(target)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return target

@@ -5,9 +5,19 @@ and ``encode`` turns it into the network input, so training and test inputs cann
 The synthetic side projects the body model's keypoints (``body_keypoints_3d``); the image side maps
 a detector's landmarks onto ``KEYPOINT_NAMES``.
 
-Encoding (``encode``): one channel per limb in ``LIMBS`` (a soft line between two keypoints,
-scaled by their visibility; left and right limbs are separate channels) and a last channel with
-the person mask. Values in [0, 1], shape (len(LIMBS) + 1, R, R).
+Encoding (``encode``): one channel per limb in ``LIMBS`` (a soft line between two keypoints, drawn
+when both are ``seen``; left and right limbs are separate channels) and a last channel with the
+person mask. Values in [0, 1], shape (len(LIMBS) + 1, R, R).
+
+Visibility, one rule for both sides (``seen``): a keypoint is in the input when its score reaches
+``VISIBILITY_THRESHOLD`` and it lies inside the crop; drawn limbs are full strength. The detector's
+score is a confidence that the keypoint is *there*, not that it is unoccluded (MediaPipe scores the
+face and shoulders of a back view near 1), so synthetic samples score 1 for every keypoint in the
+crop (and above an upper-body photo's bottom edge). Measured on 40 bridge renders of all views, a
+quarter of them upper-body photos (``scripts/calibrate_visibility.py``): at threshold 0.5 the
+detector's seen/not-seen agrees with that rule on 94.2 % of all keypoints and on 94.0 % of those
+out of the photo (0.3: 94.8 / 93.4 %, 0.7: 91.3 / 94.6 %). Ray-cast self-occlusion, the rule the
+synthetic samples used before, agreed on 72 % (60 full-body renders).
 """
 
 import functools
@@ -36,6 +46,8 @@ LIMBS: tuple[tuple[str, str], ...] = (
     ("nose", "left_ear"), ("nose", "right_ear"),
 )
 CHANNELS = len(LIMBS) + 1
+#: Score from which a keypoint counts as seen (calibrated: see the module docstring).
+VISIBILITY_THRESHOLD = 0.5
 
 
 @dataclass
@@ -83,16 +95,22 @@ def body_keypoints_3d(body_keypoints: np.ndarray, body_keypoint_names: list[str]
     return body_keypoints.new_tensor(weights) @ body_keypoints
 
 
+def seen(body: Body2D) -> np.ndarray:
+    """(K,) bool: the keypoints the input shows (score >= ``VISIBILITY_THRESHOLD``, inside the crop)."""
+    inside = ((body.keypoints >= 0) & (body.keypoints < body.size)).all(axis=1)
+    return (body.visibility >= VISIBILITY_THRESHOLD) & inside
+
+
 def encode(body: Body2D, resolution: int, line_width: float | None = None) -> np.ndarray:
     """The network input (CHANNELS, resolution, resolution) float32 for one ``Body2D``."""
     scale = resolution / body.size
     width = line_width if line_width is not None else max(1.0, resolution / 42)
     points = body.keypoints * scale
     channels = np.zeros((CHANNELS, resolution, resolution), dtype=np.float32)
+    shown = seen(body)
     shift = 4  # sub-pixel precision for cv2.line
     for c, (a, b) in enumerate(LIMBS):
-        weight = float(np.clip(min(body.visibility[KP[a]], body.visibility[KP[b]]), 0.0, 1.0))
-        if weight <= 0.0:
+        if not (shown[KP[a]] and shown[KP[b]]):
             continue
         p0 = np.round(points[KP[a]] * (1 << shift)).astype(np.int64)
         p1 = np.round(points[KP[b]] * (1 << shift)).astype(np.int64)
@@ -100,7 +118,7 @@ def encode(body: Body2D, resolution: int, line_width: float | None = None) -> np
         cv2.line(canvas, tuple(int(v) for v in p0), tuple(int(v) for v in p1), 1.0,
                  thickness=max(1, int(round(width))), lineType=cv2.LINE_AA, shift=shift)
         blurred = cv2.GaussianBlur(canvas, (0, 0), sigmaX=width / 2)
-        channels[c] = blurred * (weight / max(float(blurred.max()), 1e-6))
+        channels[c] = blurred / max(float(blurred.max()), 1e-6)
     if body.person_mask is not None:
         mask = cv2.resize(body.person_mask.astype(np.float32), (resolution, resolution), interpolation=cv2.INTER_AREA)
         channels[-1] = mask

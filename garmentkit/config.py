@@ -10,9 +10,18 @@ from omegaconf.errors import ConfigAttributeError
 
 from garmentkit.config_schema import GarmentkitConfig
 from garmentkit.errors import ConfigError
+from garmentkit.model.config import PRESETS
+from garmentkit.train.config import TRAIN_PRESETS
 from garmentkit.paths import CONF_DIR
 
-ConfigStore.instance().store(name="garmentkit_schema", node=GarmentkitConfig)
+_STORE = ConfigStore.instance()
+_STORE.store(name="garmentkit_schema", node=GarmentkitConfig)
+# Presets of the model and train sections, chosen like config groups (``model=paper``,
+# ``train=full``): their values live once, beside their dataclasses.
+for _name, _fields in PRESETS.items():
+    _STORE.store(group="model", name=_name, node=_fields)
+for _name, _fields in TRAIN_PRESETS.items():
+    _STORE.store(group="train", name=_name, node=_fields)
 
 
 def _describe(exc: BaseException, override_keys: Sequence[str]) -> str:

@@ -8,6 +8,8 @@ one section. A value out of range raises ``ConfigError`` naming the key.
 from dataclasses import dataclass, field
 
 from garmentkit.config_checks import require, require_spec, values_field
+from garmentkit.model.config import LossConfig, ModelConfig
+from garmentkit.train.config import TrainConfig
 
 
 @dataclass
@@ -156,13 +158,16 @@ class SynthPoseConfig:
 
 @dataclass
 class SynthCameraConfig:
-    """Weak-perspective cameras (degrees); framing follows ``detect.crop_padding``, jittered."""
+    """Weak-perspective cameras (degrees); framing follows ``detect.crop_padding``, jittered. A share
+    of samples is framed like a waist- or chest-up photo (``synth.samplers.CameraSampler``)."""
 
     yaw: list[float] = values_field(-180.0, 180.0)  # uniform: the full circle around the body
     pitch: list[float] = values_field(-20.0, 0.0, 20.0)
     roll: list[float] = values_field(-10.0, 0.0, 10.0)
     scale_jitter: float = 0.06  # relative jitter of the crop size
     shift_jitter: float = 0.04  # jitter of the crop centre, normalised crop units
+    upper_body_share: float = 0.25  # share of samples seen in a photo cut off below the chest/waist; 0: none
+    upper_body_cut: list[float] = values_field(0.35, 1.0)  # uniform height of that cut: 0 shoulders, 1 hips (>1: thighs)
 
     def __post_init__(self) -> None:
         require_spec(self.yaw, "synth.camera.yaw")
@@ -170,6 +175,10 @@ class SynthCameraConfig:
         require_spec(self.roll, "synth.camera.roll", triangular=True)
         require(0.0 <= self.scale_jitter < 0.5, "synth.camera.scale_jitter", "must be in [0, 0.5)")
         require(0.0 <= self.shift_jitter < 0.5, "synth.camera.shift_jitter", "must be in [0, 0.5)")
+        require(0.0 <= self.upper_body_share <= 1.0, "synth.camera.upper_body_share", "must be in [0, 1]")
+        require_spec(self.upper_body_cut, "synth.camera.upper_body_cut")
+        require(0.1 <= self.upper_body_cut[0] and self.upper_body_cut[1] <= 1.5, "synth.camera.upper_body_cut",
+                "must lie in [0.1, 1.5] (0: the shoulders, 1: the hips, along the torso in the image)")
 
 
 @dataclass
@@ -229,3 +238,6 @@ class GarmentkitConfig:
     add_garment: AddGarmentConfig = field(default_factory=AddGarmentConfig)
     detect: DetectConfig = field(default_factory=DetectConfig)
     synth: SynthConfig = field(default_factory=SynthConfig)
+    model: ModelConfig = field(default_factory=ModelConfig)
+    loss: LossConfig = field(default_factory=LossConfig)
+    train: TrainConfig = field(default_factory=TrainConfig)

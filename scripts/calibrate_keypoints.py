@@ -29,7 +29,7 @@ ZOOM = (0.4, 1.2)  # from small people to cut-off ones
 
 
 def _collect(count: int, seed: int, garment: str) -> dict[str, np.ndarray]:
-    cfg = load_config([f"garment={garment}"])  # the synth stage's own pose, shape and camera distributions
+    cfg = load_config([f"garment={garment}", "synth.camera.upper_body_share=0"])  # the synth stage's own distributions, full-body photos
     generator, frontend = sample_generator(cfg), build_frontend(cfg)
     index = [list(generator.body.keypoint_names).index(n) for n in KEYPOINT_NAMES]
     rng = np.random.default_rng(seed)

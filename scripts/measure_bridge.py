@@ -32,7 +32,7 @@ def main() -> None:
     parser.add_argument("--garment", default="tshirt")
     parser.add_argument("--yaw", type=float, default=45.0, help="camera yaw range +-degrees (180: all round)")
     args = parser.parse_args()
-    cfg = load_config([f"garment={args.garment}", f"synth.camera.yaw=[{-args.yaw},{args.yaw}]"])
+    cfg = load_config([f"garment={args.garment}", f"synth.camera.yaw=[{-args.yaw},{args.yaw}]", "synth.camera.upper_body_share=0"])
     generator = sample_generator(cfg)
     two = build_frontend(cfg)
     one = dataclasses.replace(two, settings=OmegaConf.merge(cfg.detect, {"second_pass": False}))

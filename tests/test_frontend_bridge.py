@@ -11,7 +11,7 @@ from garmentkit.config import load_config
 from garmentkit.frontend.bridge import measure, render_photo
 
 pytestmark = pytest.mark.slow
-FRONTAL = ["garment=tshirt", "synth.camera.yaw=[-45,45]"]
+FRONTAL = ["garment=tshirt", "synth.camera.yaw=[-45,45]", "synth.camera.upper_body_share=0"]  # full-body photos
 
 
 @pytest.fixture(scope="module")

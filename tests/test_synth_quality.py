@@ -74,11 +74,16 @@ def test_edges_keep_their_length_and_nothing_is_nan(garment):
 
 @pytest.mark.parametrize("garment", BUILTINS)
 def test_inputs_show_the_person_and_the_garment_on_it(garment):
+    """Full-body samples show (almost) every keypoint and a good share of the garment; upper-body
+    ones (``Sample.cut``) at least head and shoulders, and only what is above the cut."""
     for sample in _samples(garment):
         a = sample.arrays
         assert 0.1 < a["person_mask"].mean() < 0.7 and a["garment_mask"].sum() > 0.2 * a["person_mask"].sum()
-        assert a["visibility"].sum() >= 6
-        assert 0.2 < a["garment_visible"].mean() < 0.85
+        if sample.cut is None:
+            assert a["visibility"].sum() >= 17
+            assert 0.2 < a["garment_visible"].mean() < 0.85
+        else:
+            assert a["visibility"].sum() >= 3 and a["garment_visible"].mean() < 0.85
 
 
 def test_same_seed_gives_the_same_bytes(tmp_path):

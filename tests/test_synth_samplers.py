@@ -9,6 +9,7 @@ from scipy.ndimage import binary_dilation
 
 from conftest import tights_top
 from garmentkit.config import load_config
+from garmentkit.errors import ConfigError
 from garmentkit.garment.bundle import GarmentBundle, GarmentSpec
 from garmentkit.garment.derive import bind_garment
 from garmentkit.synth.dataset import sample_rngs
@@ -94,6 +95,43 @@ def test_camera_frames_the_person_in_the_crop(cfg):
         assert 0.75 < (corners[1, 1] - corners[0, 1]) / 2 < 0.95
 
 
+def test_upper_body_share_and_cut_range_are_respected():
+    camera = load_config(["synth.camera.upper_body_share=0.25", "synth.camera.upper_body_cut=[0.4,0.9]"]).synth.camera
+    sampler = CameraSampler(camera, crop_padding=1.15)
+    rng = np.random.default_rng(3)
+    cuts = [sampler.upper_body_cut(rng) for _ in range(200)]
+    upper = np.array([c for c in cuts if c is not None])
+    assert 0.15 < len(upper) / 200 < 0.35  # binomial(200, 0.25): 3.2 standard deviations either side
+    assert 0.4 <= upper.min() and upper.max() <= 0.9 and np.ptp(upper) > 0.3
+    none = CameraSampler(load_config(["synth.camera.upper_body_share=0"]).synth.camera, crop_padding=1.15)
+    state = rng.bit_generator.state
+    assert all(none.upper_body_cut(rng) is None for _ in range(50))
+    assert rng.bit_generator.state == state  # share 0 draws nothing: random streams stay as before
+    every = CameraSampler(load_config(["synth.camera.upper_body_share=1"]).synth.camera, crop_padding=1.15)
+    assert all(every.upper_body_cut(rng) is not None for _ in range(50))
+
+
+def test_upper_body_extent_is_framed_like_the_front_end_crop(cfg):
+    """The person's box in a photo ending at the cut, framed by the front end's rule."""
+    sampler = CameraSampler(cfg.synth.camera, crop_padding=1.15)
+    points = np.array([[-0.2, -0.9], [0.25, -0.6], [0.0, 0.2], [-0.3, 0.9], [0.1, -0.1]], np.float32)
+    extent = sampler.cut_extent(points, 0.0)
+    assert np.allclose(extent, [-0.2, -0.9, 0.25, 0.0])  # only the points above y = 0; bottom on the cut
+    assert sampler.cut_extent(points, -1.0) is None
+    translation, scale = sampler.place(extent, 1.0, np.zeros(2))
+    top, cut = scale * -0.9 + translation[1], scale * 0.0 + translation[1]
+    assert np.isclose(cut - top, 2 / 1.15) and np.isclose((top + cut) / 2, 0.0, atol=1e-6)  # square_around's rule
+    assert np.isclose(1.0 - cut, (2 - 2 / 1.15) / 2)  # the crop reaches the padding below the photo's edge
+
+
+@pytest.mark.parametrize("override", ["synth.camera.upper_body_share=1.5", "synth.camera.upper_body_share=-0.1",
+                                      "synth.camera.upper_body_cut=[0.9,0.4]", "synth.camera.upper_body_cut=[0,1]",
+                                      "synth.camera.upper_body_cut=[0.5,2]", "synth.camera.upper_body_cut=[0.5]"])
+def test_bad_upper_body_settings_are_refused(override):
+    with pytest.raises(ConfigError, match=override.split("=")[0]):
+        load_config([override])
+
+
 def test_solver_keeps_the_canonical_garment_in_place(body, top, cfg):
     solver = GarmentSolver(top, body, cfg.synth.solver, reduced_faces(body))
     with torch.no_grad():
@@ -102,9 +140,11 @@ def test_solver_keeps_the_canonical_garment_in_place(body, top, cfg):
     assert np.abs(result.vertices - top.vertices).max() < 0.002
 
 
-def test_one_sample_has_consistent_arrays(body, top, cfg):
+def test_one_sample_has_consistent_arrays(body, top):
+    cfg = load_config(["synth.camera.upper_body_share=0"])  # full body (upper-body framings: test_upper_body_framing)
     generator = SampleGenerator(top, body, cfg)
     sample = generator.generate(sample_rngs(0, "testtop", 0, 1))[0]
+    assert sample.cut is None
     a = sample.arrays
     size = cfg.synth.resolution
     assert a["person_mask"].shape == (size, size) and a["person_mask"].any()

@@ -19,7 +19,7 @@ from garmentkit.body2d import KEYPOINT_NAMES, KP, body_keypoints_3d
 from garmentkit.camera import Camera, project, rotation_matrix, to_pixels
 from garmentkit.errors import InputError
 from garmentkit.render.raycast import Mesh, Scene, shade, weak_perspective_rays
-from garmentkit.synth.sample import SampleGenerator
+from garmentkit.synth.sample import Sample, SampleGenerator
 
 SKIN_TONES = ((0.93, 0.78, 0.67), (0.86, 0.67, 0.54), (0.76, 0.57, 0.42), (0.58, 0.40, 0.28), (0.40, 0.27, 0.19))
 #: Painted on the body so legs are not bare from hip to toe (pelvis and thighs: shorts).
@@ -30,10 +30,11 @@ SHORTS_PARTS = ("pelvis", "thigh_l", "thigh_r")
 class SyntheticPhoto:
     """A rendered photo and its ground truth in its pixels (corner-based, like the front end)."""
 
-    image: np.ndarray  # (S, S, 3) uint8 RGB
+    image: np.ndarray  # (H, S, 3) uint8 RGB (H = S, or fewer rows for an upper-body photo)
     keypoints: np.ndarray  # (K, 2) projected body keypoints, ``body.keypoint_names`` order
-    person_mask: np.ndarray  # (S, S) bool body or garment
-    garment_mask: np.ndarray  # (S, S) bool visible garment pixels
+    person_mask: np.ndarray  # (H, S) bool body or garment
+    garment_mask: np.ndarray  # (H, S) bool visible garment pixels
+    sample: Sample  # the synthetic sample drawn (its arrays are in its own crop, before the zoom)
 
 
 def background(rng: np.random.Generator, size: int) -> np.ndarray:
@@ -61,13 +62,15 @@ def _garment_colour(rng: np.random.Generator) -> tuple[float, float, float]:
 def render_photo(generator: SampleGenerator, rng: np.random.Generator, size: int = 512,
                  zoom: tuple[float, float] = (0.75, 1.0), shift: float = 0.1) -> SyntheticPhoto:
     """One photo of a fresh synthetic sample; its camera is zoomed by a draw from ``zoom`` (1 = the
-    network crop's framing; below 1 the person is smaller) and moved up to ``shift`` off-centre."""
+    network crop's framing; below 1 the person is smaller) and moved up to ``shift`` off-centre.
+    An upper-body sample's photo ends at its cut line (``Sample.cut``): the image is that many rows
+    high, as a waist-up photo is."""
     body, bundle = generator.body, generator.bundle
     sample = generator.generate([rng])[0]
     camera = Camera.from_vector(torch.from_numpy(sample.arrays["camera"])[None])
     factor = rng.uniform(*zoom)
-    camera = Camera(camera.euler, camera.translation * factor + torch.from_numpy(rng.uniform(-shift, shift, size=2)).float(),
-                    camera.scale * factor)
+    offset = torch.from_numpy(rng.uniform(-shift, shift, size=2)).float()
+    camera = Camera(camera.euler, camera.translation * factor + offset, camera.scale * factor)
     painted = np.isin(body.vertex_parts[body.faces], [PART_NAMES.index(p) for p in SHORTS_PARTS]).all(axis=1)
     skin, shorts, cloth = SKIN_TONES[rng.integers(len(SKIN_TONES))], _garment_colour(rng), _garment_colour(rng)
     meshes = [Mesh(sample.body_vertices, body.faces[~painted], skin), Mesh(sample.body_vertices, body.faces[painted], shorts),
@@ -81,7 +84,10 @@ def render_photo(generator: SampleGenerator, rng: np.random.Generator, size: int
     image[mesh_id < 0] = backdrop[mesh_id < 0]
     keypoints_3d = body.keypoint_regressor @ sample.body_vertices
     keypoints = to_pixels(project(torch.from_numpy(keypoints_3d).float()[None], camera), size)[0].numpy()
-    return SyntheticPhoto(image, keypoints, mesh_id >= 0, mesh_id == 2)
+    rows = size
+    if sample.cut is not None:  # the cut line in this photo's pixels: y scales and shifts like the camera
+        rows = int(np.clip(round(float(to_pixels(torch.tensor(sample.cut * factor + float(offset[1])), size))), 8, size))
+    return SyntheticPhoto(image[:rows], keypoints, mesh_id[:rows] >= 0, mesh_id[:rows] == 2, sample)
 
 
 @dataclass

@@ -20,7 +20,6 @@ Every array in ``derived.npz`` is loaded with ``allow_pickle=False``.
 """
 
 import shutil
-import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,6 +28,7 @@ import numpy as np
 import trimesh
 import yaml
 
+from garmentkit.atomic import write_folder_atomic
 from garmentkit.errors import BundleError
 from garmentkit.garment.binding import GarmentBinding
 
@@ -170,25 +170,12 @@ def write_bundle(
     ``extra_files`` maps bundle-relative names to files to copy in (e.g. the preview PNG).
     An existing bundle at ``target`` is replaced only once the new one is complete.
     """
-    target = Path(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
-    try:
+    def build(staging: Path) -> None:
         mesh = trimesh.Trimesh(vertices=np.asarray(vertices, dtype=np.float64), faces=faces, process=False)
         mesh.export(staging / spec.template, file_type="obj", include_normals=False, include_texture=False)
         binding.save(staging / spec.derived)
         for name, source in (extra_files or {}).items():
             shutil.copyfile(source, staging / name)
-        text = yaml.safe_dump(asdict(spec), sort_keys=False)
-        (staging / BUNDLE_FILE).write_text(text)
-        if target.exists():
-            old = target.with_name(f".{target.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            target.rename(old)
-            staging.rename(target)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            staging.rename(target)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
-    return target
+        (staging / BUNDLE_FILE).write_text(yaml.safe_dump(asdict(spec), sort_keys=False))
+
+    return write_folder_atomic(Path(target), build)

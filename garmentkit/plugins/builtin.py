@@ -36,6 +36,18 @@ def _synthesize_stage() -> Any:
     return SynthesizeStage()
 
 
+def _train_stage() -> Any:
+    from garmentkit.train.stage import TrainStage
+
+    return TrainStage()
+
+
+def _evaluate_stage() -> Any:
+    from garmentkit.evaluate.stage import EvaluateStage
+
+    return EvaluateStage()
+
+
 @hookimpl
 def register_garments(register: Callable[[Path], None]) -> None:
     register(BUILTIN_GARMENTS_DIR)
@@ -50,3 +62,7 @@ def register_components(register: Callable[[ComponentSpec], None]) -> None:
                            "clothing = person mask minus a skin-colour model seeded from face and hands"))
     register(ComponentSpec("stage", "synthesize", _synthesize_stage,
                            "synthetic training set: posed bodies, deformed garment, cameras, 2D body input (sharded, resumable)"))
+    register(ComponentSpec("stage", "train", _train_stage,
+                           "CRNet on the synthetic shards (+ real photos for L_c, L_d): checkpoint, metrics, loss curve (resumable)"))
+    register(ComponentSpec("stage", "evaluate", _evaluate_stage,
+                           "the trained run on held-out shards: 2D/3D/camera errors next to two baselines"))

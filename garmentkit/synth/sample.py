@@ -9,7 +9,7 @@ float32 unless noted; 2D garment quantities in normalised crop coordinates [-1, 
 key                 shape             meaning
 ==================  ================  ====================================================
 keypoints           (K, 2)            ``body2d.KEYPOINT_NAMES`` in pixels of the R x R crop
-visibility          (K,)              1 where the keypoint is not hidden by the body itself
+visibility          (K,)              1 where the keypoint is in the photo (``body2d.seen``'s rule)
 person_mask         (R, R) bool       body and garment silhouette (the detector's person mask)
 garment_mask        (R, R) bool       visible garment pixels (the clothing silhouette, ``L_d``)
 delta               (M, 3)            ΔM: posed garment minus template, canonical frame
@@ -21,6 +21,13 @@ region_uv           (R_c, 2)          projected centroid of each region's contac
 shape               (S,)              body shape, ``body.shape_names`` order
 pose                (P,)              pose angles, ``PoseSampler.angle_names`` order
 ==================  ================  ====================================================
+
+Upper-body framings (``synth.camera.upper_body_share``; ``CameraSampler``): the sample is what the
+front end makes of a photo that ends at a cut line across the torso (``Sample.cut``). The crop is
+framed on the person above the line and reaches below it by the padding; that part of the crop lies
+outside the photo, so there ``person_mask`` and ``garment_mask`` are empty, keypoints have
+``visibility`` 0 and garment vertices are not ``garment_visible`` (their positions stay exact), as
+``frontend.passes.run_pass`` treats keypoints and masks outside the photo.
 """
 
 from dataclasses import dataclass
@@ -30,37 +37,19 @@ import torch
 from omegaconf import OmegaConf
 
 from garmentkit import body2d
-from garmentkit.body.model import PART_NAMES, BodyModel
+from garmentkit.body.model import BodyModel
 from garmentkit.camera import Camera, project, rotation_matrix, to_camera, to_pixels
 from garmentkit.config_schema import SynthConfig
 from garmentkit.errors import BundleError
 from garmentkit.garment.bundle import GarmentBundle
-from garmentkit.geometry import MeshQuery
 from garmentkit.render.raycast import Mesh, Scene, weak_perspective_rays
 from garmentkit.body.poses import PoseSampler
-from garmentkit.synth.body_surface import BodySurfaces, face_parts
+from garmentkit.synth.body_surface import BodySurfaces
 from garmentkit.synth.samplers import CameraSampler
 from garmentkit.synth.solver import GarmentSolver
 
-#: Distance in front of the image plane that keypoint rays start from, metres.
-RAY_START = 10.0
 #: Garment-vertex visibility rays start this far towards the camera (off their own surface).
 VISIBILITY_OFFSET = 0.002
-
-
-def _keypoint_parts(name: str) -> set[str]:
-    """Body parts whose surface may lie in front of keypoint ``name`` without hiding it."""
-    if name in ("nose", "left_eye", "right_eye", "left_ear", "right_ear"):
-        return {"head"}
-    side = "_l" if name.startswith("left") else "_r"
-    joint = name.split("_", 1)[1]
-    return {
-        "shoulder": {"shoulder" + side, "upperarm" + side, "torso", "neck"},
-        "elbow": {"upperarm" + side, "forearm" + side},
-        "wrist": {"forearm" + side, "hand" + side},
-        "hip": {"pelvis", "thigh" + side, "torso"},
-        "knee": {"thigh" + side, "calf" + side},
-    }.get(joint, {"calf" + side, "foot" + side})  # ankle, heel, big toe
 
 
 @dataclass
@@ -71,6 +60,7 @@ class Sample:
     body_vertices: np.ndarray  # (V, 3) posed body
     garment_vertices: np.ndarray  # (M, 3) posed garment
     contact_targets: np.ndarray  # (C, 3)
+    cut: float | None = None  # upper-body framing: the photo's bottom edge, normalised crop y; None: full body
 
 
 class SampleGenerator:
@@ -84,17 +74,13 @@ class SampleGenerator:
         self.solver = GarmentSolver(bundle, body, synth.solver, self.surfaces.collision)
         self.poses = PoseSampler(body, synth.pose)
         self.cameras = CameraSampler(synth.camera, cfg.detect.crop_padding)
-        names = list(body.keypoint_names)
         binding = bundle.binding
         if list(binding.keypoint_names) != list(body2d.KEYPOINT_NAMES):
             raise BundleError(f"garment '{bundle.name}' was bound to other keypoints than {body2d.__name__}.KEYPOINT_NAMES; re-derive it")
         self._anchor_weights = binding.region_keypoint_weights.astype(np.float32)
         self._regions = list(binding.regions().values())
-        self._face_parts = face_parts(body, self.surfaces.raycast)
-        selected = body2d.body_keypoints_3d(body.rest_keypoints, names)
-        depth = MeshQuery(body.rest_vertices, body.faces).closest(selected).distance
-        self._kp_tolerance = 2.0 * depth + 0.03  # how far behind the surface in front a joint may lie
-        self._kp_parts = [np.isin(np.arange(len(PART_NAMES)), [PART_NAMES.index(p) for p in _keypoint_parts(n)]) for n in body2d.KEYPOINT_NAMES]
+        self._shoulders = [body2d.KP[n] for n in ("left_shoulder", "right_shoulder")]
+        self._hips = [body2d.KP[n] for n in ("left_hip", "right_hip")]
 
     def generate(self, rngs: list[np.random.Generator]) -> list[Sample]:
         """One sample per generator; the body model runs in batches of ``synth.batch_size``."""
@@ -110,29 +96,47 @@ class SampleGenerator:
                                          state.keypoints[i].numpy(), shapes[i], angles[i]))
         return samples
 
-    def _camera(self, rng: np.random.Generator, points: np.ndarray) -> Camera:
-        """A camera seeing ``points`` (the person: body and garment) framed like the detector's crop."""
+    def _camera(self, rng: np.random.Generator, points: np.ndarray, keypoints: np.ndarray) -> tuple[Camera, float | None]:
+        """A camera seeing ``points`` (the person: body and garment) framed like the detector's crop,
+        and for an upper-body framing the photo's bottom edge (normalised crop y), else None.
+
+        Draws: Euler angles, framing jitter, then (if ``upper_body_share`` > 0) the framing choice,
+        so full-body samples are the same as without upper-body framings. The cut lies at the drawn
+        fraction from the shoulders' to the hips' image height (``keypoints``: ``KEYPOINT_NAMES``)."""
         euler = torch.from_numpy(self.cameras.sample_euler(rng))[None]
         unit = Camera(euler, torch.zeros(1, 2), torch.ones(1))
         seen = to_camera(torch.from_numpy(points)[None], unit)[0, :, :2].numpy()
-        translation, scale = self.cameras.frame(rng, np.concatenate([seen.min(0), seen.max(0)]))
-        return Camera(euler, torch.from_numpy(translation)[None], torch.tensor([scale]))
+        factor, shift = self.cameras.jitter(rng)
+        fraction = self.cameras.upper_body_cut(rng)
+        extent, cut = np.concatenate([seen.min(0), seen.max(0)]), None
+        if fraction is not None:
+            joints = to_camera(torch.from_numpy(keypoints)[None], unit)[0, :, 1].numpy()
+            shoulder, hip = float(joints[self._shoulders].mean()), float(joints[self._hips].mean())
+            line = shoulder + fraction * (hip - shoulder)
+            upper = self.cameras.cut_extent(seen, line) if hip > shoulder else None
+            if upper is not None:  # else (hips not below the shoulders in the image: not seen so far) full body
+                extent, cut = upper, line
+        translation, scale = self.cameras.place(extent, factor, shift)
+        cut_y = None if cut is None else float(scale * cut + translation[1])
+        return Camera(euler, torch.from_numpy(translation)[None], torch.tensor([scale])), cut_y
 
-    def _keypoint_visibility(self, scene: Scene, points: np.ndarray, forward: np.ndarray, pixels: np.ndarray) -> np.ndarray:
-        """(K,) bool: inside the crop, and the body surface in front of it is the keypoint's own
-        part and no deeper than its tolerance (self-occlusion by ray casting; clothes do not hide)."""
-        hits = scene.cast(points - forward * RAY_START, forward, only=(0,))
-        part = np.where(hits.triangle_id >= 0, self._face_parts[hits.triangle_id.clip(min=0)], -1)
-        own = np.array([p >= 0 and bool(allowed[p]) for allowed, p in zip(self._kp_parts, part)])
-        in_crop = ((pixels >= 0) & (pixels < self.synth.resolution)).all(axis=1)
-        return own & (RAY_START - hits.depth < self._kp_tolerance) & in_crop
+    def _keypoint_visibility(self, pixels: np.ndarray, cut_px: float | None) -> np.ndarray:
+        """(K,) the detector-convention score (``body2d``'s one visibility rule): 1 for keypoints in
+        the photo (inside the crop and above the photo's bottom edge ``cut_px``, if any), else 0.
+        Self-occlusion does not count: the detector scores an occluded keypoint as there."""
+        in_photo = ((pixels >= 0) & (pixels < self.synth.resolution)).all(axis=1)
+        if cut_px is not None:
+            in_photo &= pixels[:, 1] < cut_px
+        return in_photo.astype(np.float32)
 
     def _one(self, rng: np.random.Generator, body_vertices: np.ndarray, transforms: np.ndarray,
              keypoints: np.ndarray, shape: np.ndarray, angles: np.ndarray) -> Sample:
         deformed = self.solver.solve(body_vertices, transforms)
         garment = deformed.vertices
-        camera = self._camera(rng, np.concatenate([body_vertices, garment]))
+        selected = body2d.body_keypoints_3d(keypoints, list(self.body.keypoint_names))  # detector convention
+        camera, cut = self._camera(rng, np.concatenate([body_vertices, garment]), selected)
         resolution = self.synth.resolution
+        cut_px = None if cut is None else float(to_pixels(torch.tensor(cut), resolution))
 
         scene = Scene([Mesh(body_vertices, self.surfaces.raycast), Mesh(garment, self.bundle.faces)])
         origins, forward = weak_perspective_rays(rotation_matrix(camera.euler)[0].numpy(), float(camera.scale[0]),
@@ -140,23 +144,26 @@ class SampleGenerator:
         mesh_id = scene.cast(origins, forward).mesh_id.reshape(resolution, resolution)
         behind = scene.cast(garment - forward * VISIBILITY_OFFSET, -forward)
 
-        selected = body2d.body_keypoints_3d(keypoints, list(self.body.keypoint_names))  # detector convention
         uv = project(torch.from_numpy(np.concatenate([garment, selected]))[None], camera)[0]
         garment_uv, keypoint_uv = uv[: len(garment)].numpy(), uv[len(garment):].numpy()
         pixels = to_pixels(uv[len(garment):], resolution).numpy()
+        garment_visible = behind.mesh_id < 0
+        if cut is not None:  # below the photo's edge: nothing seen (pixel rows by their centres)
+            mesh_id[np.arange(resolution) + 0.5 >= cut_px] = -1
+            garment_visible &= garment_uv[:, 1] < cut
 
         arrays = {
             "keypoints": pixels.astype(np.float32),
-            "visibility": self._keypoint_visibility(scene, selected, forward, pixels).astype(np.float32),
+            "visibility": self._keypoint_visibility(pixels, cut_px),
             "person_mask": mesh_id >= 0,
             "garment_mask": mesh_id == 1,
             "delta": (garment - self.bundle.vertices).astype(np.float32),
             "camera": camera.as_vector()[0].numpy().astype(np.float32),
             "garment_uv": garment_uv.astype(np.float32),
-            "garment_visible": behind.mesh_id < 0,
+            "garment_visible": garment_visible,
             "anchor_uv": self._anchor_weights @ keypoint_uv,
             "region_uv": np.stack([garment_uv[ids].mean(axis=0) for ids in self._regions]).astype(np.float32),
             "shape": shape.astype(np.float32),
             "pose": angles.astype(np.float32),
         }
-        return Sample(arrays, body_vertices, garment, deformed.contact_targets)
+        return Sample(arrays, body_vertices, garment, deformed.contact_targets, cut)

@@ -1,0 +1,1 @@
+"""Evaluation of a trained CRNet on held-out synthetic shards, next to baselines that need no network."""

@@ -1,0 +1,44 @@
+"""The ``evaluate`` stage: the config's trained run on its held-out shards, with the baselines."""
+
+import json
+from dataclasses import asdict
+from typing import Any
+
+from omegaconf import OmegaConf
+
+from garmentkit.atomic import write_text_atomic
+from garmentkit.components import load_body_model
+from garmentkit.data.shards import ShardSet
+from garmentkit.errors import InputError
+from garmentkit.evaluate.heldout import evaluate_heldout, table
+from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.stages import StageResult
+from garmentkit.synth.dataset import plan
+from garmentkit.train.checkpoint import load_checkpoint, run_dir
+from garmentkit.train.loop import CHECKPOINT, run_hash
+
+REPORT_JSON, REPORT_MD = "evaluation.json", "evaluation.md"
+
+
+class EvaluateStage:
+    """Writes ``evaluation.json`` and ``evaluation.md`` into the run folder; skips when they exist
+    for the run's current checkpoint."""
+
+    def run(self, bundle: GarmentBundle, cfg: Any, progress: bool = True) -> StageResult:
+        shards = ShardSet.open(plan(cfg, bundle).folder, bundle)
+        folder = run_dir(bundle.name, shards.config_hash, f"{cfg.train.run}-{run_hash(cfg)}")
+        if not (folder / CHECKPOINT).is_dir():
+            raise InputError(f"no trained run for this config in {folder}; run `garmentkit train garment={bundle.name}` "
+                             "(or `garmentkit pipeline`) with the same settings first")
+        model, meta = load_checkpoint(folder / CHECKPOINT, bundle)
+        report = folder / REPORT_JSON
+        if report.is_file() and json.loads(report.read_text()).get("step") == meta.step:
+            return StageResult(folder, [report, folder / REPORT_MD], json.loads(report.read_text()), skipped=True)
+        train, held_out = shards.split(cfg.train.validation_shards)
+        rows = evaluate_heldout(model, bundle, load_body_model(cfg.body.model), cfg, train, held_out, meta.model["resolution"])
+        title = f"{bundle.name}: {len(held_out)} held-out synthetic samples, step {meta.step} (run {folder.name})"
+        summary = {"garment": bundle.name, "step": meta.step, "samples": len(held_out), "rows": [asdict(r) for r in rows],
+                   "model": OmegaConf.to_container(cfg.model), "train": OmegaConf.to_container(cfg.train)}
+        write_text_atomic(folder / REPORT_MD, table(rows, title) + "\n")
+        write_text_atomic(report, json.dumps(summary, indent=1) + "\n")
+        return StageResult(folder, [report, folder / REPORT_MD], summary)

@@ -1,0 +1,180 @@
+"""CRNet's losses (paper Sec. 3.1-3.2): supervised L_s, contact L_c, clothing silhouette L_d.
+
+Pure, batched, differentiable functions on torch tensors. Each returns a dict of named terms with
+its value under ``"total"`` (L_s) or ``"loss"`` (L_c, L_d) and, for the self-supervised ones, how
+many regions or pairs counted; with nothing to count the loss is 0 (never NaN). 2D distances are in
+normalised crop coordinates (``garmentkit.camera``: the crop side spans 2 units), so a distance
+``d`` is ``d * R / 2`` pixels in an R x R crop (``to_crop_pixels``).
+"""
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import torch
+
+from garmentkit.camera import Camera, project
+from garmentkit.garment.binding import GarmentBinding
+from garmentkit.model.config import LossConfig
+from garmentkit.model.crnet import CRNetOutput
+
+#: Added under square roots so that distances of exactly 0 have finite gradients.
+_EPS = 1e-12
+
+
+def _distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    return ((a - b).square().sum(dim=-1) + _EPS).sqrt()
+
+
+def to_crop_pixels(distance: torch.Tensor | float, resolution: int) -> torch.Tensor | float:
+    """A distance in normalised crop units as pixels of a ``resolution`` x ``resolution`` crop."""
+    return distance * (resolution / 2.0)
+
+
+def supervised_loss(pred: CRNetOutput, target_delta: torch.Tensor, target_camera: torch.Tensor, cfg: LossConfig,
+                    target_coefficients: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+    """L_s on synthetic tuples: ΔM (B, M, 3) metres and cameras (B, 6) in ``camera`` layout.
+
+    Terms (each O(1) before its weight, see ``LossConfig``): ``delta`` mean squared vertex error
+    / delta_scale_m²; ``coefficients`` (only with ``target_coefficients`` (B, K), e.g.
+    ``deformation_head.coefficients_of(target_delta)``, and a basis head) mean squared coefficient
+    error; ``yaw`` squared distance of the (sin, cos) pairs, 2 - 2 cos(error), so -179° and 179°
+    are close; ``angles`` pitch and roll, ``translation`` tx and ty, ``scale`` log scale, each a
+    mean squared error over its scale². ``total`` is the weighted sum.
+    """
+    yaw = target_camera[:, 0]
+    terms = {
+        "delta": (pred.delta - target_delta).square().sum(dim=-1).mean() / cfg.delta_scale_m**2,
+        "yaw": (pred.yaw_sincos - torch.stack([yaw.sin(), yaw.cos()], dim=1)).square().sum(dim=1).mean(),
+        "angles": (pred.camera[:, 1:3] - target_camera[:, 1:3]).square().mean() / cfg.angle_scale_rad**2,
+        "translation": (pred.camera[:, 3:5] - target_camera[:, 3:5]).square().mean() / cfg.translation_scale**2,
+        "scale": (pred.camera[:, 5].log() - target_camera[:, 5].log()).square().mean() / cfg.log_scale_scale**2,
+    }
+    weights = {"delta": cfg.delta_weight, "yaw": cfg.yaw_weight, "angles": cfg.angle_weight,
+               "translation": cfg.translation_weight, "scale": cfg.scale_weight}
+    if target_coefficients is not None and pred.coefficients is not None:
+        terms["coefficients"] = (pred.coefficients - target_coefficients).square().mean()
+        weights["coefficients"] = cfg.coefficient_weight
+    terms["total"] = sum(weights[name] * terms[name] for name in weights)
+    return terms
+
+
+@dataclass
+class ContactRegions:
+    """The contact regions of one garment as index tensors (from its ``GarmentBinding``).
+
+    vertex_index (C,) garment vertex of each contact; region_index (C,) its region; keypoint_weights
+    (R, K) each region's affine anchor weights over ``body2d.KEYPOINT_NAMES`` (rows sum to 1).
+    """
+
+    names: tuple[str, ...]
+    vertex_index: torch.Tensor
+    region_index: torch.Tensor
+    keypoint_weights: torch.Tensor
+
+    @classmethod
+    def from_binding(cls, binding: GarmentBinding) -> "ContactRegions":
+        """The regions of a garment's binding (``GarmentBundle.binding``)."""
+        return cls(names=tuple(str(n) for n in binding.region_names),
+                   vertex_index=torch.as_tensor(binding.contact_vertices, dtype=torch.long),
+                   region_index=torch.as_tensor(binding.contact_region, dtype=torch.long),
+                   keypoint_weights=torch.as_tensor(binding.region_keypoint_weights, dtype=torch.float32))
+
+    def centroids(self, vertices: torch.Tensor) -> torch.Tensor:
+        """(B, R, 3) centroid of each region's contact vertices of garments (B, M, 3)."""
+        sums = vertices.new_zeros(len(vertices), len(self.names), 3)
+        sums = sums.index_add(1, self.region_index, vertices[:, self.vertex_index])
+        counts = torch.bincount(self.region_index, minlength=len(self.names)).clamp(min=1)
+        return sums / counts.to(vertices)[:, None]
+
+
+def contact_loss(vertices: torch.Tensor, camera: torch.Tensor, keypoints_uv: torch.Tensor, keypoint_visibility: torch.Tensor,
+                 regions: ContactRegions, *, min_weight: float, visibility_threshold: float) -> dict[str, torch.Tensor]:
+    """L_c: mean Euclidean distance (normalised crop units) between each contact region's projected
+    centroid and its anchor, ``keypoint_weights @ keypoints_uv`` (DESIGN.md section 2: affine, so it
+    commutes with the weak-perspective camera).
+
+    vertices (B, M, 3) posed garments (template + ΔM), camera (B, 6), keypoints_uv (B, K, 2) in
+    normalised crop coordinates, keypoint_visibility (B, K) in [0, 1]. A region counts only where
+    every keypoint with ``|weight| > min_weight`` has visibility ``>= visibility_threshold`` and
+    finite coordinates. Returns ``loss``, ``count`` (regions counted), ``distance`` (B, R) and
+    ``valid`` (B, R).
+    """
+    finite = torch.isfinite(keypoints_uv).all(dim=-1)
+    keypoints_uv = torch.where(finite[..., None], keypoints_uv, torch.zeros_like(keypoints_uv))
+    weights = regions.keypoint_weights.to(keypoints_uv)
+    visible = (keypoint_visibility >= visibility_threshold) & finite
+    needed = weights.abs() > min_weight
+    valid = ~(needed[None] & ~visible[:, None]).any(dim=-1)
+    anchors = torch.einsum("rk,bkd->brd", weights, keypoints_uv)
+    projected = project(regions.centroids(vertices), Camera.from_vector(camera))
+    distance = _distance(projected, anchors)
+    count = valid.sum()
+    loss = torch.where(valid, distance, torch.zeros_like(distance)).sum() / count.clamp(min=1)
+    return {"loss": loss, "count": count, "distance": distance, "valid": valid}
+
+
+def _compact(points: torch.Tensor, mask: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Move each row's masked points (B, N, 2) to the front and cut to the longest row's count."""
+    keep = int(mask.sum(dim=1).max()) if mask.numel() else 0
+    order = torch.argsort(mask.to(torch.int8), dim=1, descending=True, stable=True)[:, :keep]
+    return torch.gather(points, 1, order[..., None].expand(-1, -1, 2)), torch.gather(mask, 1, order)
+
+
+def _nearest_distance(a: torch.Tensor, b: torch.Tensor, b_valid: torch.Tensor) -> torch.Tensor:
+    """(B, P) distance from each point of a (B, P, 2) to its nearest valid point of b (B, L, 2)
+    (+inf where a row of b has none); the gradient flows through the chosen pairs."""
+    if b.shape[1] == 0:
+        return a.new_full(a.shape[:2], float("inf"))
+    with torch.no_grad():
+        squared = torch.cdist(a, b).square().masked_fill(~b_valid[:, None, :], float("inf"))
+        index = squared.argmin(dim=2)
+    nearest = torch.gather(b, 1, index[..., None].expand(-1, -1, 2))
+    distance = _distance(a, nearest)
+    return torch.where(b_valid.any(dim=1)[:, None], distance, torch.full_like(distance, float("inf")))
+
+
+def silhouette_loss(garment_uv: torch.Tensor, vertex_mask: torch.Tensor, target_points: torch.Tensor,
+                    target_valid: torch.Tensor, *, threshold: float) -> dict[str, torch.Tensor]:
+    """L_d: symmetric Chamfer distance between the garment's silhouette points and the clothing
+    boundary in the image, with outlier rejection (paper Sec. 3.2).
+
+    garment_uv (B, M, 2) projected garment vertices; vertex_mask (B, M) bool, the vertices that are
+    silhouette points (e.g. visible boundary vertices); target_points (B, P, 2) clothing-boundary
+    points (``boundary_points``) with target_valid (B, P) bool; all in normalised crop units. Each
+    point of either set is paired with its nearest point of the other; pairs farther apart than
+    ``threshold`` are dropped. Returns ``loss`` (mean Euclidean distance over the kept pairs of both
+    directions) and ``count`` (kept pairs).
+    """
+    template, template_valid = _compact(garment_uv, vertex_mask.bool())
+    target_valid = target_valid.bool()
+    distances, kept = [], []
+    for a, a_valid, b, b_valid in ((template, template_valid, target_points, target_valid),
+                                   (target_points, target_valid, template, template_valid)):
+        distance = _nearest_distance(a, b, b_valid)
+        keep = a_valid & (distance <= threshold)
+        distances.append(torch.where(keep, distance, torch.zeros_like(distance)))
+        kept.append(keep)
+    count = sum(k.sum() for k in kept)
+    loss = sum(d.sum() for d in distances) / count.clamp(min=1)
+    return {"loss": loss, "count": count}
+
+
+def boundary_points(mask: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """``count`` points on the contours of a clothing mask (H, W) bool, in normalised crop
+    coordinates (pixel centres: x = (column + 0.5) * 2 / W - 1, likewise y), and a validity mask.
+
+    All contours (outer ones and those of holes, e.g. an arm in front of the torso) are traced
+    pixel by pixel (OpenCV) and ``count`` of their points taken evenly spaced along them, in a
+    fixed order (deterministic). With fewer contour pixels than ``count`` all are returned and the
+    rest is padding (zeros, ``valid`` False).
+    """
+    height, width = mask.shape
+    contours, _ = cv2.findContours(np.ascontiguousarray(mask, dtype=np.uint8), cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE)
+    pixels = np.concatenate([c.reshape(-1, 2) for c in contours]) if contours else np.zeros((0, 2), np.int32)
+    if len(pixels) > count:
+        pixels = pixels[np.linspace(0, len(pixels), count, endpoint=False).astype(np.int64)]
+    points = np.zeros((count, 2), np.float32)
+    points[:len(pixels)] = (pixels + 0.5) * (2.0 / np.array([width, height])) - 1.0
+    valid = np.arange(count) < len(pixels)
+    return points, valid

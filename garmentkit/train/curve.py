@@ -1,0 +1,34 @@
+"""The loss-curve picture of a training run, from its ``metrics.jsonl``."""
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from garmentkit.atomic import atomic_path  # noqa: E402
+
+
+def write_loss_curve(log: Path, target: Path, title: str) -> Path:
+    """Plot training losses and validation errors against steps into ``target`` (PNG, atomic)."""
+    records = [json.loads(line) for line in Path(log).read_text().splitlines() if line.strip()] if Path(log).is_file() else []
+    figure, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
+    for key, axis in (("Ls_total", left), ("Lc", left), ("Ld", left), ("val_Ls", left),
+                      ("val_error_2d_pct", right), ("val_vertex_error_mm", right)):
+        points = [(r["step"], r[key]) for r in records if key in r]
+        if points:
+            steps, values = zip(*points)
+            axis.plot(steps, values, label=key, marker="o" if key.startswith("val") else None, markersize=3)
+    left.set(title=f"{title}: losses", xlabel="step", yscale="log")
+    right.set(title="validation (held-out shards)", xlabel="step", ylabel="2D error % / vertex error mm")
+    for axis in (left, right):
+        axis.grid(alpha=0.3)
+        if axis.lines:
+            axis.legend(fontsize=8)
+    figure.tight_layout()
+    with atomic_path(Path(target)) as tmp:
+        figure.savefig(tmp, format="png", dpi=90)
+    plt.close(figure)
+    return Path(target)

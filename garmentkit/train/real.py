@@ -1,0 +1,102 @@
+"""Real photos for the self-supervised losses: each photo run once through the front end, cached.
+
+``RealImages.from_folder(folder, bundle, cfg, resolution)`` detects the person in every image of the
+folder (``garmentkit.components.build_frontend``) and keeps what ``L_c`` and ``L_d`` need: the
+encoded input ``s``, the keypoints in normalised crop coordinates with their scores, and points on
+the estimated clothing silhouette. Results are cached per photo (keyed by its bytes, the garment's
+segmentation classes, the ``detect`` config, the resolution and the encoder's source) under
+``paths.cache_dir() / "real"``, so a second run does not detect again. Photos with no usable
+person are skipped and counted; a folder with none is an ``InputError``.
+"""
+
+import hashlib
+import inspect
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import OmegaConf
+from tqdm import tqdm
+
+from garmentkit import body2d
+from garmentkit.atomic import atomic_path
+from garmentkit.camera import from_pixels
+from garmentkit.components import build_frontend
+from garmentkit.errors import InputError
+from garmentkit.frontend.image_io import load_image
+from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.model.losses import boundary_points
+from garmentkit.paths import cache_dir
+
+IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".bmp", ".webp")
+#: Silhouette points kept per photo (like the synthetic ``boundary``).
+BOUNDARY_POINTS = 256
+_ENCODER_VERSION = hashlib.sha256(inspect.getsource(body2d).encode()).hexdigest()[:12]
+
+
+@dataclass
+class RealImages:
+    """Stacked arrays of the usable photos of a folder."""
+
+    names: list[str]
+    inputs: np.ndarray  # (N, C, R, R) float32
+    keypoints_uv: np.ndarray  # (N, K, 2)
+    visibility: np.ndarray  # (N, K)
+    boundary: np.ndarray  # (N, P, 2)
+    boundary_valid: np.ndarray  # (N, P) bool
+    skipped: list[str]  # photos without a usable person, with the reason
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def batch(self, index: np.ndarray) -> dict[str, torch.Tensor]:
+        """The photos at ``index`` as a batch of tensors."""
+        return {key: torch.from_numpy(getattr(self, key)[index]) for key in
+                ("inputs", "keypoints_uv", "visibility", "boundary", "boundary_valid")}
+
+    @classmethod
+    def from_folder(cls, folder: Path, bundle: GarmentBundle, cfg, resolution: int, progress: bool = True) -> "RealImages":
+        folder = Path(folder)
+        if not folder.is_dir():
+            raise InputError(f"train.real_images: {folder} is not a folder")
+        paths = sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+        if not paths:
+            raise InputError(f"train.real_images: no images ({', '.join(IMAGE_SUFFIXES)}) in {folder}")
+        frontend, items, skipped = None, [], []
+        key = json.dumps([list(bundle.spec.segmentation_classes), OmegaConf.to_container(cfg.detect), resolution, _ENCODER_VERSION])
+        for path in tqdm(paths, desc="real photos", unit="photo", disable=not progress, dynamic_ncols=True):
+            digest = hashlib.sha256(path.read_bytes() + key.encode()).hexdigest()[:24]
+            cached = cache_dir() / "real" / f"{digest}.npz"
+            if not cached.is_file():
+                frontend = frontend or build_frontend(cfg)
+                try:
+                    arrays = _detect(frontend, path, bundle, resolution)
+                except InputError as exc:
+                    skipped.append(f"{path.name}: {exc}")
+                    continue
+                with atomic_path(cached) as tmp, open(tmp, "wb") as handle:
+                    np.savez(handle, **arrays)
+            with np.load(cached, allow_pickle=False) as data:
+                items.append((path.name, {k: data[k] for k in data.files}))
+        if not items:
+            raise InputError(f"train.real_images: no usable person in any of the {len(paths)} images of {folder}")
+        stack = {k: np.stack([arrays[k] for _, arrays in items]) for k in items[0][1]}
+        return cls([name for name, _ in items], skipped=skipped, **stack)
+
+
+def _detect(frontend, path: Path, bundle: GarmentBundle, resolution: int) -> dict[str, np.ndarray]:
+    """One photo's arrays; ``InputError`` if unreadable, without a person or without clothing."""
+    result = frontend.run(load_image(path), bundle.spec.segmentation_classes)
+    body = result.body2d
+    if not result.clothing_crop.any():
+        raise InputError("no clothing found on the person")
+    boundary, valid = boundary_points(result.clothing_crop, BOUNDARY_POINTS)
+    return {
+        "inputs": body2d.encode(body, resolution),
+        "keypoints_uv": from_pixels(torch.from_numpy(body.keypoints.astype(np.float32)), body.size).numpy(),
+        "visibility": body.visibility.astype(np.float32),
+        "boundary": boundary,
+        "boundary_valid": valid,
+    }
