@@ -206,7 +206,7 @@ class SynthSolverConfig:
 class SynthConfig:
     """``garmentkit synthesize``: how many samples, how they are sharded, and their distributions."""
 
-    num_samples: int = 2000  # samples in the data set (the paper uses 100,000: synth=paper)
+    num_samples: int = 6000  # samples in the data set (the paper uses 100,000: synth=paper)
     samples_per_shard: int = 100  # each shard is a pure function of (garment, config, seed, shard index)
     resolution: int = 128  # crop size of the stored 2D body input and masks, pixels
     workers: int = 2  # local processes; 0 or 1 runs in this process

@@ -40,7 +40,8 @@ def run_pipeline(overrides: list[str], report: Callable[[str], None] = print, pr
         start = time.perf_counter()
         results[name] = load_stage(name).run(bundle, cfg, progress=progress)
         seconds[name] = time.perf_counter() - start
-        state = "up to date, skipped" if results[name].skipped else "done"
+        resumed = results[name].summary.get("resumed_from", 0)
+        state = "up to date, skipped" if results[name].skipped else ("done" + (f" (resumed from step {resumed})" if resumed else ""))
         report(f"{name:<11} {state} in {seconds[name]:.0f} s: {results[name].folder}")
     checkpoint = results["train"].files[0]
     register_checkpoint(bundle.name, checkpoint)

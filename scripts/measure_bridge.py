@@ -9,11 +9,11 @@ body keypoints.
 The seed differs from ``calibrate_keypoints.py``'s, so the calibration is measured on new photos.
 """
 
-import argparse
 import dataclasses
 
 from omegaconf import OmegaConf
 
+from bridge_args import bridge_parser
 from garmentkit.components import build_frontend, sample_generator
 from garmentkit.config import load_config
 from garmentkit.frontend.bridge import measure
@@ -26,11 +26,7 @@ FRAMINGS = {"tiny (zoom 0.15-0.25)": {"zoom": (0.15, 0.25), "shift": 0.35},
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--photos", type=int, default=80, help="per framing")
-    parser.add_argument("--seed", type=int, default=1000)
-    parser.add_argument("--garment", default="tshirt")
-    parser.add_argument("--yaw", type=float, default=45.0, help="camera yaw range +-degrees (180: all round)")
+    parser = bridge_parser(__doc__, photos=80, seed=1000)
     args = parser.parse_args()
     cfg = load_config([f"garment={args.garment}", f"synth.camera.yaw=[{-args.yaw},{args.yaw}]", "synth.camera.upper_body_share=0"])
     generator = sample_generator(cfg)

@@ -15,11 +15,11 @@ are. The same for full-body samples on uncut photos, as a reference. ``--jitter`
 synthetic framing jitter (off by default: the framing rule alone).
 """
 
-import argparse
 from dataclasses import dataclass
 
 import numpy as np
 
+from bridge_args import bridge_parser
 from garmentkit.body2d import KEYPOINT_NAMES, KP
 from garmentkit.components import build_frontend, sample_generator
 from garmentkit.config import load_config
@@ -102,11 +102,7 @@ def _below(items: list[tuple[str, float]]) -> str:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--photos", type=int, default=40, help="per framing")
-    parser.add_argument("--seed", type=int, default=2000)
-    parser.add_argument("--garment", default="tshirt")
-    parser.add_argument("--yaw", type=float, default=45.0, help="camera yaw range +-degrees (180: all round)")
+    parser = bridge_parser(__doc__, photos=40, seed=2000)
     parser.add_argument("--jitter", action="store_true", help="keep the synthetic framing jitter")
     args = parser.parse_args()
     base = [f"garment={args.garment}", f"synth.camera.yaw=[{-args.yaw},{args.yaw}]"]

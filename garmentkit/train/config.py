@@ -35,7 +35,7 @@ class AugmentConfig:
 class TrainConfig:
     """``garmentkit train``: CRNet on a garment's synthetic shards (plus real photos for L_c / L_d)."""
 
-    steps: int = 4000  # optimizer steps
+    steps: int = 5000  # optimizer steps (about 15 min on 2 CPU cores at the default model)
     batch_size: int = 32
     optimizer: str = "adam"  # adam, or sgd as in the paper (then lr 0.01 and momentum 0.9 suit)
     lr: float = 1e-3
@@ -47,11 +47,11 @@ class TrainConfig:
     real_images: str = ""  # a folder of photos of people for L_c / L_d ("": synthetic only)
     real_every: int = 4  # one real batch after this many synthetic ones
     real_batch_size: int = 8
-    validation_shards: int = 2  # the last finished shards, never trained on
+    validation_shards: int = 4  # the last finished shards, never trained on
     validate_every: int = 500
     checkpoint_every: int = 250
     log_every: int = 20
-    workers: int = 1  # DataLoader processes
+    workers: int = 0  # DataLoader processes (0: in this process; fastest on 2 cores with the input cache)
     inputs: str = "auto"  # synthetic inputs: auto, cache (encoded once) or encode (every time)
     device: str = "auto"  # auto: CUDA with mixed precision when present, else CPU
     threads: int = 0  # torch CPU threads (0: torch's default)
