@@ -59,8 +59,10 @@ def write_folder_atomic(target: Path, build: Callable[[Path], None]) -> Path:
     staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
     try:
         build(staging)
+        staging.chmod(0o755)  # readable by all, like any folder (mkdtemp makes it private)
         for path in staging.rglob("*"):
             if path.is_file():
+                path.chmod(0o644)
                 _fsync(path)
         if target.exists():
             old = target.with_name(f".{target.name}.old")

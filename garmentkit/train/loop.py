@@ -8,6 +8,7 @@ Under ``torchrun`` each process takes every ``world``-th sample of that order an
 wrapped in ``DistributedDataParallel``; only rank 0 writes.
 """
 
+import hashlib
 import json
 import math
 import os
@@ -23,7 +24,7 @@ from torch.utils.data import DataLoader, Sampler
 from tqdm import tqdm
 
 from garmentkit import metrics
-from garmentkit.atomic import atomic_path, write_text_atomic
+from garmentkit.atomic import write_text_atomic
 from garmentkit.camera import Camera, project
 from garmentkit.data.shards import ShardSet
 from garmentkit.data.torch_dataset import SyntheticDataset
@@ -83,8 +84,6 @@ def _generator(seed: int, step: int, stream: int) -> torch.Generator:
 
 def run_hash(cfg) -> str:
     """A short hash of what shapes a run (model, loss and train sections, less step counts)."""
-    import hashlib
-
     train = {k: v for k, v in OmegaConf.to_container(cfg.train, resolve=True).items()
              if k not in ("steps", "validate_every", "checkpoint_every", "log_every", "workers", "device", "threads")}
     key = {"model": OmegaConf.to_container(cfg.model, resolve=True), "loss": OmegaConf.to_container(cfg.loss, resolve=True),
