@@ -26,7 +26,7 @@ class EvaluateStage:
 
     def run(self, bundle: GarmentBundle, cfg: Any, progress: bool = True) -> StageResult:
         shards = ShardSet.open(plan(cfg, bundle).folder, bundle)
-        folder = run_dir(bundle.name, shards.config_hash, f"{cfg.train.run}-{run_hash(cfg)}")
+        folder = run_dir(bundle.name, shards.config_hash, f"{cfg.train.run}-{run_hash(cfg, len(shards))}")
         if not (folder / CHECKPOINT).is_dir():
             raise InputError(f"no trained run for this config in {folder}; run `garmentkit train garment={bundle.name}` "
                              "(or `garmentkit pipeline`) with the same settings first")

@@ -82,12 +82,13 @@ def _generator(seed: int, step: int, stream: int) -> torch.Generator:
     return torch.Generator().manual_seed((seed * 7919 + stream) * 10_000_019 + step)
 
 
-def run_hash(cfg) -> str:
-    """A short hash of what shapes a run (model, loss and train sections, less step counts)."""
+def run_hash(cfg, samples: int) -> str:
+    """A short hash of what shapes a run: the model, loss and train sections (less step counts and
+    machine settings), the seed and the data set's size (its hash leaves ``num_samples`` out)."""
     train = {k: v for k, v in OmegaConf.to_container(cfg.train, resolve=True).items()
              if k not in ("steps", "validate_every", "checkpoint_every", "log_every", "workers", "device", "threads")}
     key = {"model": OmegaConf.to_container(cfg.model, resolve=True), "loss": OmegaConf.to_container(cfg.loss, resolve=True),
-           "train": train, "seed": int(cfg.seed)}
+           "train": train, "seed": int(cfg.seed), "samples": int(samples)}
     return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:8]
 
 
@@ -111,7 +112,7 @@ class Trainer:
         self.device = _device(self.train_cfg.device)
         self.train_set, self.val_set = shards.split(self.train_cfg.validation_shards)
         self.dataset_hash = shards.config_hash
-        self.folder = run_dir(bundle.name, shards.config_hash, f"{self.train_cfg.run}-{run_hash(cfg)}")
+        self.folder = run_dir(bundle.name, shards.config_hash, f"{self.train_cfg.run}-{run_hash(cfg, len(shards))}")
         self.template = torch.from_numpy(bundle.vertices.astype(np.float32))
         self.faces = torch.from_numpy(bundle.faces.astype(np.int64))
         self.hem = hem_vertices(bundle.faces, len(bundle.vertices))
