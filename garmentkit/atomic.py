@@ -18,6 +18,7 @@ def atomic_path(target: Path) -> Iterator[Path]:
     tmp_path = Path(tmp)
     try:
         yield tmp_path
+        os.chmod(tmp_path, 0o644)  # readable by all, like any file (mkstemp makes it private)
         _fsync(tmp_path)  # the data is on disk before the name points at it
         os.replace(tmp_path, target)
     finally:

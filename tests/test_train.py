@@ -175,3 +175,23 @@ def test_torchrun_two_cpu_processes(tiny):
                              "train.steps=4", "train.run=ddp"], capture_output=True, text=True, env=env, timeout=600)
     assert result.returncode == 0, result.stderr[-2000:]
     assert "trained: 4 steps" in result.stdout
+
+
+@pytest.mark.slow
+def test_full_training_uses_real_photos(tiny, tmp_path):
+    """``train=full``: real batches (photos detected once, cached) add L_c and L_d to the log."""
+    overrides, bundle, _ = tiny
+    source = Path(__file__).resolve().parents[2] / "shared" / "realdata-train" / "images"
+    photos = sorted(source.glob("*.jpg"))[:3] if source.is_dir() else []
+    if not photos:
+        pytest.skip("shared/realdata-train/images is not beside the checkout")
+    folder = tmp_path / "photos"
+    folder.mkdir()
+    for photo in photos:
+        shutil.copyfile(photo, folder / photo.name)
+    (folder / "notes.txt").write_text("not an image: ignored")
+    result = run(overrides, bundle, "train=full", f"train.real_images={folder}", "train.real_every=1", "train.real_batch_size=2",
+                 "train.steps=3", "train.run=full")
+    records = [json.loads(line) for line in (result.folder / "metrics.jsonl").read_text().splitlines()]
+    logged = [r for r in records if "Lc" in r]
+    assert len(logged) == 3 and all(np.isfinite(r["Lc"]) and np.isfinite(r["Ld"]) and r["Ld"] > 0 for r in logged)

@@ -13,7 +13,7 @@ import json
 import math
 import os
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -116,7 +116,10 @@ class Trainer:
         self.template = torch.from_numpy(bundle.vertices.astype(np.float32))
         self.faces = torch.from_numpy(bundle.faces.astype(np.int64))
         self.hem = hem_vertices(bundle.faces, len(bundle.vertices))
-        self.regions = ContactRegions.from_binding(bundle.binding)
+        regions = ContactRegions.from_binding(bundle.binding)
+        self.regions = replace(regions, vertex_index=regions.vertex_index.to(self.device),
+                               region_index=regions.region_index.to(self.device),
+                               keypoint_weights=regions.keypoint_weights.to(self.device))
         mirror = mirror_map(bundle.vertices)
         self.augment = Augmenter(self.train_cfg.augment, self.template, None if mirror is None else torch.from_numpy(mirror))
         self.real = (RealImages.from_folder(Path(self.train_cfg.real_images), bundle, cfg, self.model_cfg.resolution, progress)
