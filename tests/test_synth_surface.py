@@ -1,10 +1,9 @@
-"""The lighter ray-casting body surface and mesh skipping in ``Scene.cast``.
+"""The lighter ray-casting body surface: it indexes the body, is lighter and keeps the person mask.
 
 Bound (measured on 40 T-shirt samples at 128 px: person-mask IoU against the full body min 0.990,
 mean 0.995): IoU > 0.98 on every sample.
 """
 
-import numpy as np
 import pytest
 import torch
 
@@ -48,15 +47,3 @@ def test_reduced_surface_keeps_the_person_mask(generated):
         full = Scene([Mesh(sample.body_vertices, generator.body.faces), garment]).cast(origins, forward).mesh_id >= 0
         light = Scene([Mesh(sample.body_vertices, reduced_faces(generator.body, RAYCAST_SHARE)), garment]).cast(origins, forward).mesh_id >= 0
         assert (full & light).sum() / (full | light).sum() > 0.98
-
-
-def test_only_skips_the_other_meshes(generated):
-    generator, samples = generated
-    sample = samples[0]
-    origins, forward = _rays(sample, 64)
-    body = Mesh(sample.body_vertices, generator.body.faces)
-    alone = Scene([body]).cast(origins, forward)
-    skipped = Scene([body, Mesh(sample.garment_vertices, generator.bundle.faces)]).cast(origins, forward, only=(0,))
-    assert (alone.mesh_id == skipped.mesh_id).all() and (alone.triangle_id == skipped.triangle_id).mean() > 0.999
-    hit = alone.mesh_id >= 0
-    assert np.abs(alone.depth[hit] - skipped.depth[hit]).max() < 1e-3

@@ -3,7 +3,7 @@
 Cameras look along a view direction in the canonical frame (Z up). ``render`` takes a view by its
 yaw in degrees: 0 looks at the body's front (from -Y towards +Y), 90 at the body's left side.
 ``weak_perspective_rays`` gives the pixel rays of a ``garmentkit.camera`` crop, and ``Scene`` casts
-any rays (visibility of points, masks), into some of its meshes only if asked.
+any rays (visibility of points, masks).
 """
 
 from dataclasses import dataclass
@@ -53,13 +53,8 @@ class Hits:
     normals: np.ndarray  # (N, 3) float32 flat normal of the hit triangle
 
 
-#: How far past a skipped mesh's hit a ray goes on, metres.
-SKIP = 1e-4
-
-
 class Scene:
-    """Meshes to ray cast, all in one open3d BVH (one traversal per ray); a query may look at some of
-    them only (rays go on past the others)."""
+    """Meshes to ray cast, all in one open3d BVH (one traversal per ray)."""
 
     def __init__(self, meshes: list[Mesh]) -> None:
         o3d = open3d()
@@ -69,21 +64,9 @@ class Scene:
             self._scene.add_triangles(o3d.core.Tensor(np.asarray(mesh.vertices, np.float32)),
                                       o3d.core.Tensor(np.asarray(mesh.faces, np.uint32)))
 
-    def cast(self, origins: np.ndarray, direction: np.ndarray, only: tuple[int, ...] | None = None) -> Hits:
-        """Cast rays from ``origins`` (N, 3) along ``direction`` ((3,) or (N, 3)) into the meshes
-        ``only`` (all by default)."""
-        directions = np.broadcast_to(np.asarray(direction, np.float32), origins.shape)
-        hits = self._first(origins, directions)
-        if only is None:
-            return hits
-        todo = np.flatnonzero((hits.mesh_id >= 0) & ~np.isin(hits.mesh_id, only))
-        while todo.size:  # a hit on another mesh: go on from just past it
-            travelled = hits.depth[todo] + SKIP
-            again = self._first(origins[todo] + directions[todo] * travelled[:, None], directions[todo])
-            hits.depth[todo] = again.depth + travelled
-            hits.mesh_id[todo], hits.triangle_id[todo], hits.normals[todo] = again.mesh_id, again.triangle_id, again.normals
-            todo = todo[(again.mesh_id >= 0) & ~np.isin(again.mesh_id, only)]
-        return hits
+    def cast(self, origins: np.ndarray, direction: np.ndarray) -> Hits:
+        """Cast rays from ``origins`` (N, 3) along ``direction`` ((3,) or (N, 3)): the first hit of each."""
+        return self._first(origins, np.broadcast_to(np.asarray(direction, np.float32), origins.shape))
 
     def _first(self, origins: np.ndarray, directions: np.ndarray) -> Hits:
         """First hit of each ray on any mesh."""

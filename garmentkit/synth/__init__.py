@@ -4,8 +4,9 @@
 ``(s, ΔM, C)`` plus what the losses and the benchmark need (arrays: ``sample.py``; layout, hash,
 resume: ``dataset.py``); ``garmentkit preview-synth garment=NAME`` draws the first samples.
 ``synth=paper`` selects the paper's scale (100,000 samples, 256 px; ``conf/synth/paper.yaml``).
-Modules: ``samplers`` (shape, pose, camera), ``solver`` (deformation), ``sample`` (one sample),
-``dataset`` (shards, manifest, resume, workers), ``preview`` (PNG grid).
+Modules: ``samplers`` (cameras and upper-body framings; shapes and poses come from ``body``),
+``solver`` (deformation, with ``arap``, ``skirt`` and ``collide``), ``sample`` (one sample),
+``dataset`` (shards, manifest, resume, workers), ``stage`` (the registered stage), ``preview`` (PNG grid).
 
 Spreading the work. Every shard is a pure function of (garment, config, seed, shard index), so
 shards can be made in any order, on any machine, into one shared ``synth.dir``:
@@ -15,7 +16,8 @@ shards can be made in any order, on any machine, into one shared ``synth.dir``:
   ``garmentkit synthesize garment=dress synth=paper synth.dir=/shared/synth synth.shards=0-19``,
   ``synth.shards=20-39``, ... (``3``, ``3-7`` and ``0-9,20-29`` are all valid slices);
 - Ray or any Python job runner: one task per slice calling
-  ``garmentkit.synth.dataset.synthesize(load_config([..., "synth.shards=0-19", "synth.workers=1"]))``.
+  ``garmentkit.synth.dataset.synthesize(cfg, load_garment(cfg.garment), load_body_model(cfg.body.model))``
+  with ``cfg = load_config([..., "synth.shards=0-19", "synth.workers=1"])`` (``garmentkit.components``).
 
 Then run the command once more without ``synth.shards``: it makes whatever is missing and writes
 the complete ``manifest.json`` (each run rewrites it from the shards on disk). A killed run leaves

@@ -157,13 +157,6 @@ def load_shard(path: Path) -> dict[str, np.ndarray]:
     return arrays
 
 
-def body_input(shard: dict[str, np.ndarray], i: int, resolution: int | None = None) -> np.ndarray:
-    """The network input ``s`` of sample ``i`` of a loaded shard (``body2d.encode``)."""
-    size = shard["person_mask"].shape[-1]
-    body = body2d.Body2D(shard["keypoints"][i], shard["visibility"][i], size, shard["person_mask"][i])
-    return body2d.encode(body, resolution or size)
-
-
 def _prepare_folder(p: Plan) -> None:
     """Create the folder and its config.json; refuse one that holds a different config."""
     p.folder.mkdir(parents=True, exist_ok=True)

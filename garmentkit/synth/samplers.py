@@ -1,4 +1,5 @@
-"""Random body shapes and weak-perspective cameras for synthetic samples (poses: ``body.poses``).
+"""Weak-perspective cameras for synthetic samples, with upper-body framings (body shapes come from
+``BodyModel.sample_shape``, poses from ``body.poses``).
 
 Every sampler draws from a ``numpy.random.Generator`` it is given, so a sample is a pure function of
 its seed. Distributions come from the ``synth`` config section (``config_schema.SynthConfig``).
@@ -6,19 +7,7 @@ its seed. Distributions come from the ``synth`` config section (``config_schema.
 
 import numpy as np
 
-from garmentkit.body.model import BodyModel
 from garmentkit.body.poses import triangular
-
-
-class ShapeSampler:
-    """Adult bodies from the body model's own shape prior (``BodyModel.sample_shape``)."""
-
-    def __init__(self, body: BodyModel, cfg) -> None:
-        self.body, self.cfg = body, cfg
-
-    def sample(self, rng: np.random.Generator) -> np.ndarray:
-        """(S,) float32 shape vector in ``body.shape_names`` order."""
-        return self.body.sample_shape(rng, self.cfg)
 
 
 class CameraSampler:
