@@ -100,6 +100,17 @@ def test_a_resumed_run_continues_where_it_stopped(tiny, monkeypatch):
     assert run(overrides, bundle, "train.steps=4", "train.run=parts").skipped  # finished: nothing to do
 
 
+def test_a_run_can_start_from_another_runs_checkpoint(tiny):
+    overrides, bundle, _ = tiny
+    first = run(overrides, bundle, "train.steps=2", "train.run=first")
+    started = run(overrides, bundle, "train.steps=2", "train.lr=0.00001", "train.run=second",
+                  f"train.init={first.folder / 'checkpoint'}")
+    (a, _), (b, _) = (load_checkpoint(r.folder / "checkpoint", bundle) for r in (first, started))
+    assert all(torch.allclose(p, q, atol=1e-3) for p, q in zip(a.parameters(), b.parameters()))  # barely moved from the init
+    with pytest.raises(loop.TrainingError, match="other model"):
+        run(overrides, bundle, "train.steps=2", "model.compressor_dim=64", "train.run=third", f"train.init={first.folder / 'checkpoint'}")
+
+
 def test_foreign_and_damaged_checkpoints_are_refused(tiny, tmp_path):
     overrides, bundle, _ = tiny
     result = run(overrides, bundle, "train.steps=2", "train.run=refuse")

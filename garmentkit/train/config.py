@@ -56,6 +56,7 @@ class TrainConfig:
     device: str = "auto"  # auto: CUDA with mixed precision when present, else CPU
     threads: int = 0  # torch CPU threads (0: torch's default)
     run: str = "default"  # name of the run in the checkpoint store
+    init: str = ""  # a checkpoint folder to start from (e.g. fine-tune train=full from a synthetic run)
     augment: AugmentConfig = field(default_factory=AugmentConfig)
 
     def __post_init__(self) -> None:

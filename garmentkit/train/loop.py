@@ -226,6 +226,10 @@ class Trainer:
                 return TrainResult(self.folder, checkpoint, meta.step, meta.metrics, meta.step, skipped=True)
             model, meta = load_checkpoint(checkpoint, self.bundle)
             start, validation = meta.step, meta.metrics
+        elif t.init:
+            model, init = load_checkpoint(Path(t.init), self.bundle)
+            if init.model != asdict(self.model_cfg):
+                raise TrainingError(f"train.init={t.init} was trained with other model.* settings than this run")
         else:
             model = self._fresh_model()
         model = model.to(self.device).train()
