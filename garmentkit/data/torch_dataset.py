@@ -59,7 +59,7 @@ def cache_bytes(shards: ShardSet, resolution: int) -> int:
 
 def cache_file(shards: ShardSet, resolution: int, folder: Path | None = None) -> Path:
     """Where ``precompute`` keeps the inputs of ``shards`` at ``resolution``."""
-    encoder = hashlib.sha256(Path(body2d.__file__).read_bytes()).hexdigest()[:10]
+    encoder = body2d.encoder_version()
     members = hashlib.sha256(json.dumps([[s.path.name, s.count] for s in shards.shards]).encode()).hexdigest()[:10]
     name = f"{shards.garment}-{shards.config_hash}-{members}-r{resolution}-enc{encoder}.npy"
     return Path(folder if folder is not None else default_cache_folder()) / name

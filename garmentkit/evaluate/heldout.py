@@ -54,8 +54,10 @@ def evaluate_heldout(model: CRNet, bundle: GarmentBundle, body: BodyModel, cfg, 
     scores = {name: {"error_2d_pct": [], "vertex_error_mm": [], "yaw_error_deg": []} for name in METHODS}
     model.eval()
     for start in range(0, len(data), 32):
-        batch = {k: torch.stack([data[i][k] for i in range(start, min(start + 32, len(data)))]) for k in data[0]}
-        samples = [held_out.sample(i) for i in range(start, min(start + 32, len(data)))]
+        indices = range(start, min(start + 32, len(data)))
+        items = [data[i] for i in indices]
+        batch = {k: torch.stack([item[k] for item in items]) for k in items[0]}
+        samples = [held_out.sample(i) for i in indices]
         out = model(batch["input"])
         true = template + batch["delta"]
         with_mean = mean_camera.expand(len(true), -1)

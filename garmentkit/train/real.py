@@ -10,7 +10,6 @@ person are skipped and counted; a folder with none is an ``InputError``.
 """
 
 import hashlib
-import inspect
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,7 +32,6 @@ from garmentkit.paths import cache_dir
 IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".bmp", ".webp")
 #: Silhouette points kept per photo (like the synthetic ``boundary``).
 BOUNDARY_POINTS = 256
-_ENCODER_VERSION = hashlib.sha256(inspect.getsource(body2d).encode()).hexdigest()[:12]
 
 
 @dataclass
@@ -65,7 +63,7 @@ class RealImages:
         if not paths:
             raise InputError(f"train.real_images: no images ({', '.join(IMAGE_SUFFIXES)}) in {folder}")
         frontend, items, skipped = None, [], []
-        key = json.dumps([list(bundle.spec.segmentation_classes), OmegaConf.to_container(cfg.detect), resolution, _ENCODER_VERSION])
+        key = json.dumps([list(bundle.spec.segmentation_classes), OmegaConf.to_container(cfg.detect), resolution, body2d.encoder_version()])
         for path in tqdm(paths, desc="real photos", unit="photo", disable=not progress, dynamic_ncols=True):
             digest = hashlib.sha256(path.read_bytes() + key.encode()).hexdigest()[:24]
             cached = cache_dir() / "real" / f"{digest}.npz"
