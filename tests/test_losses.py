@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import torch
 
-from garmentkit.camera import Camera, project
+from garmentkit.camera import Camera, project, rotation_matrix
 from garmentkit.garment.binding import GarmentBinding
 from garmentkit.model.config import LossConfig
 from garmentkit.model.crnet import CRNetOutput
@@ -55,6 +55,27 @@ def test_supervised_terms_are_normalised_by_their_scales():
     assert "coefficients" not in terms  # no coefficient targets given
     weights = LossConfig(delta_weight=2.0, angle_weight=0.5, translation_weight=0.0, scale_weight=3.0)
     assert supervised_loss(output(pred_delta, shifted), delta, camera, weights)["total"].item() == pytest.approx(5.5, rel=1e-4)
+
+
+def test_projection_term_measures_visible_image_error_and_lets_errors_cancel():
+    template, delta, camera = torch.randn(40, 3) * 0.3, torch.randn(3, 40, 3) * 0.05, cameras(3)
+    uv = project(template + delta, Camera.from_vector(camera))
+    visible = torch.rand(3, 40, generator=torch.Generator().manual_seed(1)) > 0.3
+    exact = supervised_loss(output(delta, camera), delta, camera, CFG, projection=(template, uv, visible))
+    assert exact["projection"].item() == pytest.approx(0.0, abs=1e-10)
+    moved = camera.clone()
+    moved[:, 3] += CFG.projection_scale  # the image shifts by one projection scale: the term is 1
+    assert supervised_loss(output(delta, moved), delta, camera, CFG, projection=(template, uv, visible))["projection"].item() \
+        == pytest.approx(1.0, rel=1e-4)
+    hidden = uv.clone()
+    hidden[~visible] += 5.0  # hidden vertices do not count
+    assert supervised_loss(output(delta, camera), delta, camera, CFG, projection=(template, hidden, visible))["projection"].item() \
+        == pytest.approx(0.0, abs=1e-10)
+    # a camera shift undone by a ΔM shift along the camera's x axis: the camera term sees an error, the projection none
+    right = rotation_matrix(camera[:, :3])[:, 0]  # (B, 3) the image's x axis in the canonical frame
+    undone = delta - (CFG.projection_scale / camera[:, 5])[:, None, None] * right[:, None]
+    terms = supervised_loss(output(undone, moved), delta, camera, CFG, projection=(template, uv, visible))
+    assert terms["projection"].item() == pytest.approx(0.0, abs=1e-8) and terms["translation"].item() > 0.1
 
 
 def test_yaw_term_wraps_around_the_circle():

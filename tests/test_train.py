@@ -22,7 +22,9 @@ from garmentkit.errors import ConfigError, InputError
 from garmentkit.synth.dataset import synthesize
 from garmentkit.train import loop
 from garmentkit.train.augment import Augmenter, mirror_map
-from garmentkit.train.checkpoint import load_checkpoint, save_checkpoint
+from garmentkit.garment.bundle import load_bundle
+from garmentkit.train.checkpoint import find_checkpoint, load_checkpoint, registered_checkpoint, save_checkpoint
+from garmentkit.train.shipping import ship_checkpoint, shipped_size
 from garmentkit.train.config import AugmentConfig
 from garmentkit.train.stage import TrainStage
 
@@ -148,6 +150,27 @@ def test_a_nan_loss_stops_and_keeps_the_last_good_checkpoint(tiny, monkeypatch):
         run(overrides, bundle, "train.steps=6", "train.run=nan")
     (folder,) = Path(os.environ["GARMENTKIT_HOME"]).glob("checkpoints/tshirt/*/nan-*")
     assert json.loads((folder / "checkpoint/checkpoint.json").read_text())["step"] == 2
+
+
+def test_a_checkpoint_ships_inside_a_copy_of_its_bundle(tiny, tmp_path):
+    overrides, bundle, root = tiny
+    result = run(overrides, bundle, "train.steps=2", "train.run=ship")
+    copy = load_bundle(shutil.copytree(bundle.path, tmp_path / "tshirt"))
+    shipped = ship_checkpoint(result.folder / "checkpoint", copy)
+    assert shipped.spec.checkpoint == "checkpoint"
+    assert sorted(p.name for p in shipped.file("checkpoint").iterdir()) == ["checkpoint.json", "model.safetensors"]
+    assert registered_checkpoint("tshirt") is None and find_checkpoint(shipped) == shipped.file("checkpoint")
+    model, meta = load_checkpoint(find_checkpoint(shipped), shipped)
+    assert meta.step == 2 and shipped_size(shipped) > 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tshirt"]  # no staging folder left behind
+    dress = load_bundle(shutil.copytree(load_garment("dress").path, tmp_path / "dress"))
+    with pytest.raises(InputError, match="belongs to garment 'tshirt'"):
+        ship_checkpoint(result.folder / "checkpoint", dress)
+    assert load_bundle(tmp_path / "dress").spec == dress.spec  # untouched
+    cli = subprocess.run([sys.executable, "-m", "garmentkit", "ship-checkpoint", "garment=tshirt"], capture_output=True, text=True,
+                         env={**os.environ, "GARMENTKIT_HOME": str(root / "empty-home")}, timeout=120)
+    assert cli.returncode != 0 and cli.stderr.strip().splitlines() == [
+        "error: garment 'tshirt' has no registered checkpoint; run `garmentkit pipeline garment=tshirt` or pass --checkpoint DIR"]
 
 
 def test_bad_input_is_one_line(tiny, tmp_path):

@@ -14,7 +14,7 @@
     segmentation_classes: [upper_clothes]
     preview: preview.png
     source: {...}                # how the template was made (generator or imported OBJ)
-    checkpoint: null             # trained CRNet weights (safetensors), relative path, when trained
+    checkpoint: checkpoint       # shipped CRNet checkpoint folder (safetensors + JSON), or null
 
 Every array in ``derived.npz`` is loaded with ``allow_pickle=False``.
 """
@@ -40,6 +40,8 @@ DERIVED_FILE = "derived.npz"
 #: The file that makes a folder a garment bundle.
 BUNDLE_FILE = "garment.yaml"
 PREVIEW_FILE = "preview.png"
+#: The file that makes a folder a checkpoint (``garmentkit.train.checkpoint``).
+CHECKPOINT_META_FILE = "checkpoint.json"
 
 
 @dataclass
@@ -156,8 +158,8 @@ def load_bundle(path: Path) -> GarmentBundle:
         binding = GarmentBinding.load(derived, vertex_count=len(vertices))
     except (OSError, ValueError, KeyError) as exc:
         _fail(path, f"derived data {spec.derived} is invalid ({' '.join(str(exc).split())[:160]})")
-    if spec.checkpoint is not None and not (path / spec.checkpoint).is_file():
-        _fail(path, f"missing checkpoint {spec.checkpoint}")
+    if spec.checkpoint is not None and not (path / spec.checkpoint / CHECKPOINT_META_FILE).is_file():
+        _fail(path, f"missing checkpoint {spec.checkpoint} (a folder with {CHECKPOINT_META_FILE})")
     return GarmentBundle(path=path, spec=spec, vertices=vertices, faces=faces, binding=binding)
 
 
@@ -176,6 +178,11 @@ def write_bundle(
         binding.save(staging / spec.derived)
         for name, source in (extra_files or {}).items():
             shutil.copyfile(source, staging / name)
-        (staging / BUNDLE_FILE).write_text(yaml.safe_dump(asdict(spec), sort_keys=False))
+        write_spec(staging, spec)
 
     return write_folder_atomic(Path(target), build)
+
+
+def write_spec(folder: Path, spec: GarmentSpec) -> None:
+    """Write ``spec`` as ``folder``'s ``garment.yaml`` (not atomic: for a staging folder)."""
+    (Path(folder) / BUNDLE_FILE).write_text(yaml.safe_dump(asdict(spec), sort_keys=False))

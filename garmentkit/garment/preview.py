@@ -5,7 +5,7 @@ import numpy as np
 
 from garmentkit.body.model import BodyModel
 from garmentkit.garment.binding import GarmentBinding
-from garmentkit.render.raycast import Mesh, project, render
+from garmentkit.render.raycast import Mesh, frame_pixels, render
 
 BODY_COLOR = (0.78, 0.72, 0.66)
 GARMENT_COLOR = (0.20, 0.45, 0.85)
@@ -19,10 +19,10 @@ def preview_image(vertices: np.ndarray, faces: np.ndarray, binding: GarmentBindi
     """BGR image: front and side views of garment on body, contact vertices dotted by region."""
     meshes = [Mesh(body.rest_vertices, body.faces, BODY_COLOR), Mesh(vertices, faces, GARMENT_COLOR)]
     panels = []
-    for yaw in (0.0, 90.0):
+    for yaw in (0.0, -90.0):  # the front, the body's left side
         frame = render(meshes, yaw_deg=yaw, size=size)
         panel = cv2.cvtColor(frame.image, cv2.COLOR_RGB2BGR)
-        pixels = project(vertices[binding.contact_vertices], frame, yaw)
+        pixels = frame_pixels(vertices[binding.contact_vertices], frame, yaw)
         for (x, y), region in zip(pixels, binding.contact_region):
             xi, yi = int(round(x)), int(round(y))
             if 0 <= xi < size and 0 <= yi < size and frame.mesh_id[yi, xi] == 1:  # visible contacts only

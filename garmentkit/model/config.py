@@ -77,18 +77,21 @@ class LossConfig:
     angle_weight: float = 1.0
     translation_weight: float = 1.0
     scale_weight: float = 1.0
+    projection_weight: float = 1.0
     delta_scale_m: float = 0.05
     angle_scale_rad: float = 0.1
     translation_scale: float = 0.05
     log_scale_scale: float = 0.05
+    projection_scale: float = 0.05  # normalised crop units (2.5 % of the crop side)
     contact_min_weight: float = 0.05
     visibility_threshold: float = 0.5
     silhouette_threshold: float = 0.1
 
     def __post_init__(self) -> None:
-        for name in ("delta_weight", "coefficient_weight", "yaw_weight", "angle_weight", "translation_weight", "scale_weight"):
+        for name in ("delta_weight", "coefficient_weight", "yaw_weight", "angle_weight", "translation_weight", "scale_weight",
+                     "projection_weight"):
             require(getattr(self, name) >= 0, f"loss.{name}", "must be >= 0")
-        for name in ("delta_scale_m", "angle_scale_rad", "translation_scale", "log_scale_scale"):
+        for name in ("delta_scale_m", "angle_scale_rad", "translation_scale", "log_scale_scale", "projection_scale"):
             require(getattr(self, name) > 0, f"loss.{name}", "must be positive")
         require(0.0 <= self.contact_min_weight < 1.0, "loss.contact_min_weight", "must be in [0, 1)")
         require(0.0 <= self.visibility_threshold <= 1.0, "loss.visibility_threshold", "must be in [0, 1]")

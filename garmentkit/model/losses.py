@@ -32,7 +32,8 @@ def to_crop_pixels(distance: torch.Tensor | float, resolution: int) -> torch.Ten
 
 
 def supervised_loss(pred: CRNetOutput, target_delta: torch.Tensor, target_camera: torch.Tensor, cfg: LossConfig,
-                    target_coefficients: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+                    target_coefficients: torch.Tensor | None = None,
+                    projection: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None) -> dict[str, torch.Tensor]:
     """L_s on synthetic tuples: ΔM (B, M, 3) metres and cameras (B, 6) in ``camera`` layout.
 
     Terms (each O(1) before its weight, see ``LossConfig``): ``delta`` mean squared vertex error
@@ -40,7 +41,11 @@ def supervised_loss(pred: CRNetOutput, target_delta: torch.Tensor, target_camera
     ``deformation_head.coefficients_of(target_delta)``, and a basis head) mean squared coefficient
     error; ``yaw`` squared distance of the (sin, cos) pairs, 2 - 2 cos(error), so -179° and 179°
     are close; ``angles`` pitch and roll, ``translation`` tx and ty, ``scale`` log scale, each a
-    mean squared error over its scale². ``total`` is the weighted sum.
+    mean squared error over its scale²; ``projection`` (only with ``projection`` = (template (M, 3),
+    true garment uv (B, M, 2), visible (B, M) bool)) the mean squared 2D distance of the visible
+    vertices of template + predicted ΔM seen by the predicted camera from their true image points,
+    over projection_scale² (the paper's 2D error as a loss: it lets camera and ΔM errors cancel in
+    the image). ``total`` is the weighted sum.
     """
     yaw = target_camera[:, 0]
     terms = {
@@ -55,6 +60,13 @@ def supervised_loss(pred: CRNetOutput, target_delta: torch.Tensor, target_camera
     if target_coefficients is not None and pred.coefficients is not None:
         terms["coefficients"] = (pred.coefficients - target_coefficients).square().mean()
         weights["coefficients"] = cfg.coefficient_weight
+    if projection is not None:
+        template, target_uv, visible = projection
+        uv = project(template + pred.delta, Camera.from_vector(pred.camera))
+        squared = (uv - target_uv).square().sum(dim=-1)
+        visible = visible.to(squared)
+        terms["projection"] = (squared * visible).sum() / visible.sum().clamp(min=1) / cfg.projection_scale**2
+        weights["projection"] = cfg.projection_weight
     terms["total"] = sum(weights[name] * terms[name] for name in weights)
     return terms
 

@@ -1,7 +1,8 @@
 """Orthographic ray-cast rendering with open3d: shaded images, masks, depth and visibility.
 
 Cameras look along a view direction in the canonical frame (Z up). ``render`` takes a view by its
-yaw in degrees: 0 looks at the body's front (from -Y towards +Y), 90 at the body's left side.
+yaw in degrees, in the sense of ``garmentkit.camera`` (the camera that sees the body turned by
+``yaw``: 0 looks at the body's front, from -Y towards +Y; -90 at the body's left side, +X).
 ``weak_perspective_rays`` gives the pixel rays of a ``garmentkit.camera`` crop, and ``Scene`` casts
 any rays (visibility of points, masks).
 """
@@ -35,9 +36,10 @@ class Render:
 
 
 def view_basis(yaw_deg: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(right, up, forward) unit vectors of a camera at ``yaw_deg`` around the Z axis."""
+    """(right, up, forward) unit vectors of the camera at ``yaw_deg`` (``garmentkit.camera``'s yaw:
+    its depth axis, the third row of ``rotation_matrix``, is (sin yaw, cos yaw, 0))."""
     yaw = np.deg2rad(yaw_deg)
-    forward = np.array([-np.sin(yaw), np.cos(yaw), 0.0])  # yaw 0: looking along +Y at the front
+    forward = np.array([np.sin(yaw), np.cos(yaw), 0.0])  # yaw 0: looking along +Y at the front
     up = np.array([0.0, 0.0, 1.0])
     right = np.cross(forward, up)
     return right, up, forward
@@ -130,7 +132,7 @@ def weak_perspective_rays(rotation: np.ndarray, scale: float, translation: np.nd
     return (camera_points @ rotation).astype(np.float32), rotation[2].astype(np.float32)
 
 
-def project(points: np.ndarray, frame: Render, yaw_deg: float) -> np.ndarray:
+def frame_pixels(points: np.ndarray, frame: Render, yaw_deg: float) -> np.ndarray:
     """Pixel (x, y) of canonical-frame ``points`` in a ``render`` made at ``yaw_deg``."""
     right, up, _ = view_basis(yaw_deg)
     size = frame.image.shape[0]

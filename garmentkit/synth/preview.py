@@ -51,7 +51,7 @@ def sample_row(sample: Sample, body_faces: np.ndarray, garment_faces: np.ndarray
     origins, forward = weak_perspective_rays(rotation_matrix(camera.euler)[0].numpy(), float(camera.scale[0]),
                                              camera.translation[0].numpy(), PANEL)
     seen = shade(Scene(meshes).cast(origins, forward), forward, [m.color for m in meshes], PANEL, (255, 255, 255))
-    side = render(meshes, yaw_deg=-math.degrees(float(a["camera"][0])) + 90, size=PANEL).image  # raycast yaw turns the other way
+    side = render(meshes, yaw_deg=math.degrees(float(a["camera"][0])) - 90, size=PANEL).image
     dark = (60, 60, 60)
     panels = [_label(first, "input s"), _label(second, "garment on s"),
               _label(cv2.cvtColor(seen, cv2.COLOR_RGB2BGR), "3D, the sample's camera", dark),

@@ -22,13 +22,13 @@ from safetensors.torch import load_file, save_file
 
 from garmentkit.atomic import write_folder_atomic, write_text_atomic
 from garmentkit.errors import InputError
-from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.garment.bundle import CHECKPOINT_META_FILE, GarmentBundle
 from garmentkit.model.config import ModelConfig
 from garmentkit.model.crnet import CRNet
 from garmentkit.paths import user_home
 
 FORMAT_VERSION = 1
-MODEL_FILE, META_FILE = "model.safetensors", "checkpoint.json"
+MODEL_FILE, META_FILE = "model.safetensors", CHECKPOINT_META_FILE
 OPTIMIZER_FILE, OPTIMIZER_META_FILE = "optimizer.safetensors", "optimizer.json"
 
 
@@ -74,15 +74,23 @@ def register_checkpoint(garment: str, folder: Path) -> Path:
     return target
 
 
+def registered_checkpoint(garment: str) -> Path | None:
+    """The checkpoint ``register_checkpoint`` picked for ``garment``, or None."""
+    current = runs_dir(garment) / CURRENT_FILE
+    if not current.is_file():
+        return None
+    try:
+        return Path(json.loads(current.read_text())["checkpoint"])
+    except (OSError, ValueError, KeyError, TypeError):
+        raise InputError(f"{current} is damaged; delete it or run `garmentkit pipeline garment={garment}`") from None
+
+
 def find_checkpoint(bundle: GarmentBundle) -> Path | None:
     """The registered checkpoint of ``bundle`` (``register_checkpoint``), else the one its bundle
     ships (``garment.yaml: checkpoint``), else None."""
-    current = runs_dir(bundle.name) / CURRENT_FILE
-    if current.is_file():
-        try:
-            return Path(json.loads(current.read_text())["checkpoint"])
-        except (OSError, ValueError, KeyError, TypeError):
-            raise InputError(f"{current} is damaged; delete it or run `garmentkit pipeline garment={bundle.name}`") from None
+    registered = registered_checkpoint(bundle.name)
+    if registered is not None:
+        return registered
     if bundle.spec.checkpoint:
         return bundle.file(bundle.spec.checkpoint)
     return None

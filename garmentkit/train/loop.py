@@ -169,8 +169,15 @@ class Trainer:
         out = model(batch["input"])
         head = model.module.deformation_head if hasattr(model, "module") else model.deformation_head
         target_coefficients = head.coefficients_of(batch["delta"]) if head.form == "basis" else None
-        terms = supervised_loss(out, batch["delta"], batch["camera"], self.loss_cfg, target_coefficients)
+        terms = supervised_loss(out, batch["delta"], batch["camera"], self.loss_cfg, target_coefficients,
+                                self._projection_targets(batch))
         return terms["total"], {f"Ls_{k}": float(v.detach()) for k, v in terms.items()}
+
+    def _projection_targets(self, batch: dict) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None:
+        """What L_s's projection term needs, or None when its weight is 0."""
+        if not self.loss_cfg.projection_weight:
+            return None
+        return self.template.to(self.device), batch["garment_uv"], batch["garment_visible"]
 
     def _real_loss(self, model, step: int) -> tuple[torch.Tensor, dict]:
         t = self.train_cfg
@@ -204,7 +211,8 @@ class Trainer:
             vertices = self.template.to(self.device) + out.delta
             uv = project(vertices, Camera.from_vector(out.camera))
             values = {
-                "Ls": supervised_loss(out, batch["delta"], batch["camera"], self.loss_cfg)["total"] * len(uv),
+                "Ls": supervised_loss(out, batch["delta"], batch["camera"], self.loss_cfg,
+                                      projection=self._projection_targets(batch))["total"] * len(uv),
                 "error_2d_pct": metrics.error_2d_percent(uv, batch["garment_uv"], batch["garment_visible"]).sum(),
                 "vertex_error_mm": metrics.vertex_error_mm(out.delta, batch["delta"]).sum(),
                 "yaw_error_deg": metrics.camera_errors(out.camera, batch["camera"])["yaw_deg"].sum(),
