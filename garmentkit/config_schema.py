@@ -8,6 +8,7 @@ one section. A value out of range raises ``ConfigError`` naming the key.
 from dataclasses import dataclass, field
 
 from garmentkit.config_checks import require, require_spec, values_field
+from garmentkit.evaluate.config import EvaluateConfig
 from garmentkit.model.config import LossConfig, ModelConfig
 from garmentkit.train.config import TrainConfig
 
@@ -241,3 +242,4 @@ class GarmentkitConfig:
     model: ModelConfig = field(default_factory=ModelConfig)
     loss: LossConfig = field(default_factory=LossConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
+    evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)

@@ -26,6 +26,7 @@ from garmentkit.garment.bundle import load_bundle
 from garmentkit.train.checkpoint import find_checkpoint, load_checkpoint, registered_checkpoint, save_checkpoint
 from garmentkit.train.shipping import ship_checkpoint, shipped_size
 from garmentkit.train.config import AugmentConfig
+from garmentkit.evaluate.stage import EvaluateStage
 from garmentkit.train.stage import TrainStage
 
 TINY = ["garment=tshirt", "synth.num_samples=12", "synth.samples_per_shard=4", "synth.workers=1", "synth.resolution=64",
@@ -229,3 +230,10 @@ def test_full_training_uses_real_photos(tiny, tmp_path):
     records = [json.loads(line) for line in (result.folder / "metrics.jsonl").read_text().splitlines()]
     logged = [r for r in records if "Lc" in r]
     assert len(logged) == 3 and all(np.isfinite(r["Lc"]) and np.isfinite(r["Ld"]) and r["Ld"] > 0 for r in logged)
+    evaluated = EvaluateStage().run(bundle, load_config([*overrides, "train=full", f"train.real_images={folder}", "train.real_every=1",
+                                                         "train.real_batch_size=2", "train.steps=3", "train.run=full",
+                                                         f"evaluate.real_images={folder}"]), progress=False)
+    real = evaluated.summary["real"]
+    assert real["photos"] == 3 and set(real["per_photo"]) == {p.name for p in photos}
+    assert all(0 < v["Ld_pct"] < 100 and 0 <= v["Lc_pct"] < 200 for v in real["per_photo"].values())
+    assert "real photos" in (evaluated.folder / "evaluation.md").read_text()

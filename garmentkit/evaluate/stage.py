@@ -2,6 +2,7 @@
 
 import json
 from dataclasses import asdict
+from pathlib import Path
 from typing import Any
 
 from omegaconf import OmegaConf
@@ -11,6 +12,7 @@ from garmentkit.components import load_body_model
 from garmentkit.data.shards import ShardSet
 from garmentkit.errors import InputError
 from garmentkit.evaluate.heldout import evaluate_heldout, table
+from garmentkit.evaluate.real import real_photo_losses
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.stages import StageResult
 from garmentkit.synth.dataset import plan
@@ -32,13 +34,22 @@ class EvaluateStage:
                              "(or `garmentkit pipeline`) with the same settings first")
         model, meta = load_checkpoint(folder / CHECKPOINT, bundle)
         report = folder / REPORT_JSON
-        if report.is_file() and json.loads(report.read_text()).get("step") == meta.step:
-            return StageResult(folder, [report, folder / REPORT_MD], json.loads(report.read_text()), skipped=True)
+        real_images = str(cfg.evaluate.real_images)
+        if report.is_file():
+            done = json.loads(report.read_text())
+            if done.get("step") == meta.step and done.get("real", {}).get("folder", "") == real_images:
+                return StageResult(folder, [report, folder / REPORT_MD], done, skipped=True)
         train, held_out = shards.split(cfg.train.validation_shards)
         rows = evaluate_heldout(model, bundle, load_body_model(cfg.body.model), cfg, train, held_out, meta.model["resolution"])
         title = f"{bundle.name}: {len(held_out)} held-out synthetic samples, step {meta.step} (run {folder.name})"
         summary = {"garment": bundle.name, "step": meta.step, "samples": len(held_out), "rows": [asdict(r) for r in rows],
                    "model": OmegaConf.to_container(cfg.model), "train": OmegaConf.to_container(cfg.train)}
-        write_text_atomic(folder / REPORT_MD, table(rows, title) + "\n")
+        text = table(rows, title)
+        if real_images:
+            real = real_photo_losses(model, bundle, cfg, Path(real_images), meta.model["resolution"], progress)
+            summary["real"] = real
+            text += (f"\n\n**{real['photos']} real photos ({real_images})**: L_c {real['Lc_pct']:.2f} %, "
+                     f"L_d {real['Ld_pct']:.2f} % of the crop side\n")
+        write_text_atomic(folder / REPORT_MD, text + "\n")
         write_text_atomic(report, json.dumps(summary, indent=1) + "\n")
         return StageResult(folder, [report, folder / REPORT_MD], summary)

@@ -13,7 +13,7 @@ import json
 import math
 import os
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -33,13 +33,13 @@ from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.model.basis import fit_deformation_basis
 from garmentkit.model.config import LossConfig, ModelConfig
 from garmentkit.model.crnet import CRNet, camera_statistics
-from garmentkit.model.losses import ContactRegions, contact_loss, silhouette_loss, supervised_loss
+from garmentkit.model.losses import supervised_loss
+from garmentkit.model.photo_losses import PhotoLosses, PhotoTargets
 from garmentkit.train.augment import Augmenter, mirror_map
 from garmentkit.train.checkpoint import (CheckpointMeta, load_checkpoint, load_optimizer_state, read_meta, run_dir,
                                          save_checkpoint, template_digest)
 from garmentkit.train.curve import write_loss_curve
 from garmentkit.train.real import RealImages
-from garmentkit.train.silhouette import contour_vertices, hem_vertices
 
 CHECKPOINT = "checkpoint"
 METRICS_FILE, CURVE_FILE = "metrics.jsonl", "loss_curve.png"
@@ -114,12 +114,7 @@ class Trainer:
         self.dataset_hash = shards.config_hash
         self.folder = run_dir(bundle.name, shards.config_hash, f"{self.train_cfg.run}-{run_hash(cfg, len(shards))}")
         self.template = torch.from_numpy(bundle.vertices.astype(np.float32))
-        self.faces = torch.from_numpy(bundle.faces.astype(np.int64))
-        self.hem = hem_vertices(bundle.faces, len(bundle.vertices))
-        regions = ContactRegions.from_binding(bundle.binding)
-        self.regions = replace(regions, vertex_index=regions.vertex_index.to(self.device),
-                               region_index=regions.region_index.to(self.device),
-                               keypoint_weights=regions.keypoint_weights.to(self.device))
+        self.photo_losses = PhotoLosses(bundle, self.loss_cfg, self.device)
         mirror = mirror_map(bundle.vertices)
         self.augment = Augmenter(self.train_cfg.augment, self.template, None if mirror is None else torch.from_numpy(mirror))
         self.real = (RealImages.from_folder(Path(self.train_cfg.real_images), bundle, cfg, self.model_cfg.resolution, progress)
@@ -184,19 +179,16 @@ class Trainer:
         pick = torch.randint(len(self.real), (t.real_batch_size,), generator=_generator(int(self.cfg.seed), step, 2)).numpy()
         batch = {k: v.to(self.device) for k, v in self.real.batch(pick).items()}
         out = model(batch["inputs"])
-        vertices = self.template.to(self.device) + out.delta
+        targets = PhotoTargets.of(batch)
         total, logged = torch.zeros((), device=self.device), {}
         if t.contact_weight:
-            lc = contact_loss(vertices, out.camera, batch["keypoints_uv"], batch["visibility"], self.regions,
-                              min_weight=self.loss_cfg.contact_min_weight, visibility_threshold=self.loss_cfg.visibility_threshold)
-            total = total + t.contact_weight * lc["loss"]
-            logged["Lc"] = float(lc["loss"].detach())
+            lc = self.photo_losses.contact(out.delta, out.camera, targets)["loss"]
+            total = total + t.contact_weight * lc
+            logged["Lc"] = float(lc.detach())
         if t.silhouette_weight:
-            uv = project(vertices, Camera.from_vector(out.camera))
-            contour = contour_vertices(vertices, self.faces.to(self.device), out.camera, self.hem)
-            ld = silhouette_loss(uv, contour, batch["boundary"], batch["boundary_valid"], threshold=self.loss_cfg.silhouette_threshold)
-            total = total + t.silhouette_weight * ld["loss"]
-            logged["Ld"] = float(ld["loss"].detach())
+            ld = self.photo_losses.silhouette(out.delta, out.camera, targets)["loss"]
+            total = total + t.silhouette_weight * ld
+            logged["Ld"] = float(ld.detach())
         return total, logged
 
     @torch.no_grad()

@@ -21,17 +21,14 @@ from tqdm import tqdm
 
 from garmentkit import body2d
 from garmentkit.atomic import atomic_path
-from garmentkit.camera import from_pixels
 from garmentkit.components import build_frontend
 from garmentkit.errors import InputError
 from garmentkit.frontend.image_io import load_image
 from garmentkit.garment.bundle import GarmentBundle
-from garmentkit.model.losses import boundary_points
 from garmentkit.paths import cache_dir
+from garmentkit.photo import photo_arrays
 
 IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".bmp", ".webp")
-#: Silhouette points kept per photo (like the synthetic ``boundary``).
-BOUNDARY_POINTS = 256
 
 
 @dataclass
@@ -86,15 +83,4 @@ class RealImages:
 
 def _detect(frontend, path: Path, bundle: GarmentBundle, resolution: int) -> dict[str, np.ndarray]:
     """One photo's arrays; ``InputError`` if unreadable, without a person or without clothing."""
-    result = frontend.run(load_image(path), bundle.spec.segmentation_classes)
-    body = result.body2d
-    if not result.clothing_crop.any():
-        raise InputError("no clothing found on the person")
-    boundary, valid = boundary_points(result.clothing_crop, BOUNDARY_POINTS)
-    return {
-        "inputs": body2d.encode(body, resolution),
-        "keypoints_uv": from_pixels(torch.from_numpy(body.keypoints.astype(np.float32)), body.size).numpy(),
-        "visibility": body.visibility.astype(np.float32),
-        "boundary": boundary,
-        "boundary_valid": valid,
-    }
+    return photo_arrays(frontend.run(load_image(path), bundle.spec.segmentation_classes), resolution)

@@ -1,0 +1,58 @@
+"""L_c and L_d of a garment prediction against what the front end found in a photo.
+
+One object per garment holds what both losses need (template, faces, open hems, contact regions)
+and the loss settings; training (real batches), the real-photo evaluation and the per-image
+refinement all call it, so they measure the same thing.
+"""
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import torch
+
+from garmentkit.camera import Camera, project
+from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.model.config import LossConfig
+from garmentkit.model.losses import ContactRegions, contact_loss, silhouette_loss
+from garmentkit.model.silhouette import contour_vertices, hem_vertices
+
+
+@dataclass
+class PhotoTargets:
+    """A batch of photo targets in normalised crop coordinates: keypoints (B, K, 2) with their
+    scores (B, K), clothing-boundary points (B, P, 2) and which of them are real (B, P) bool."""
+
+    keypoints_uv: torch.Tensor
+    visibility: torch.Tensor
+    boundary: torch.Tensor
+    boundary_valid: torch.Tensor
+
+    @classmethod
+    def of(cls, batch: dict[str, torch.Tensor]) -> "PhotoTargets":
+        """The targets in a batch dict (``RealImages.batch``, ``photo.PhotoInput.batch``)."""
+        return cls(batch["keypoints_uv"], batch["visibility"], batch["boundary"], batch["boundary_valid"])
+
+
+class PhotoLosses:
+    """``L_c`` and ``L_d`` of garments ``template + delta`` seen by ``camera`` for one bundle."""
+
+    def __init__(self, bundle: GarmentBundle, cfg: LossConfig, device: torch.device | str = "cpu") -> None:
+        self.cfg = cfg
+        self.template = torch.from_numpy(bundle.vertices.astype(np.float32)).to(device)
+        self.faces = torch.from_numpy(bundle.faces.astype(np.int64)).to(device)
+        self.hem = hem_vertices(bundle.faces, len(bundle.vertices)).to(device)
+        regions = ContactRegions.from_binding(bundle.binding)
+        self.regions = replace(regions, vertex_index=regions.vertex_index.to(device), region_index=regions.region_index.to(device),
+                               keypoint_weights=regions.keypoint_weights.to(device))
+
+    def contact(self, delta: torch.Tensor, camera: torch.Tensor, targets: PhotoTargets) -> dict[str, torch.Tensor]:
+        """``contact_loss`` of the predicted garments (see ``garmentkit.model.losses``)."""
+        return contact_loss(self.template + delta, camera, targets.keypoints_uv, targets.visibility, self.regions,
+                            min_weight=self.cfg.contact_min_weight, visibility_threshold=self.cfg.visibility_threshold)
+
+    def silhouette(self, delta: torch.Tensor, camera: torch.Tensor, targets: PhotoTargets) -> dict[str, torch.Tensor]:
+        """``silhouette_loss`` between the predicted garments' contour and hems and the clothing boundary."""
+        vertices = self.template + delta
+        uv = project(vertices, Camera.from_vector(camera))
+        contour = contour_vertices(vertices, self.faces, camera, self.hem)
+        return silhouette_loss(uv, contour, targets.boundary, targets.boundary_valid, threshold=self.cfg.silhouette_threshold)
