@@ -9,10 +9,15 @@ import trimesh
 from garmentkit.o3d import open3d
 
 
+def nondegenerate_mask(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(F,) bool: the triangles that are not degenerate (repeated corners, or no area)."""
+    mesh = trimesh.Trimesh(np.asarray(vertices, np.float64), np.asarray(faces, np.int64), process=False, validate=False)
+    return mesh.nondegenerate_faces()
+
+
 def nondegenerate(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """``faces`` without degenerate triangles (repeated corners, or no area), in their order."""
-    mesh = trimesh.Trimesh(np.asarray(vertices, np.float64), np.asarray(faces, np.int64), process=False, validate=False)
-    return np.asarray(faces, np.int64)[mesh.nondegenerate_faces()]
+    return np.asarray(faces, np.int64)[nondegenerate_mask(vertices, faces)]
 
 
 @dataclass

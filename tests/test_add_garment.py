@@ -8,6 +8,7 @@ import sys
 import time
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 import yaml
@@ -17,8 +18,11 @@ from garmentkit.cli.app import _register_commands, app
 from garmentkit.errors import BundleError, InputError
 from garmentkit.garment.align import UP_AXES
 from garmentkit.garment.bundle import load_bundle
+from garmentkit.garment.fabric import fabric_texture
 from garmentkit.garment.hems import boundary_vertex_sets
 from garmentkit.garment.obj_input import components, read_obj
+from garmentkit.garment.obj_material import material_texture
+from garmentkit.garment.uv import read_texture
 from garmentkit.geometry import MeshQuery
 
 from conftest import SHARED
@@ -172,6 +176,76 @@ def test_garment_is_placed_classified_and_bound(imported, body, key):
             assert not is_contact[loops[0]].any()  # the hem hangs free: no contacts on it
 
 
+def obj_corner_uvs(path: Path) -> dict[frozenset, dict[tuple, tuple]]:
+    """The OBJ's own UVs, read independently of garmentkit: for each fan triangle of each ``f``
+    line, keyed by its corner positions, the ``vt`` at each corner position."""
+    positions, uvs, table = [], [], {}
+    for line in path.read_text().splitlines():
+        fields = line.split()
+        if fields[:1] == ["v"]:
+            positions.append(tuple(float(x) for x in fields[1:4]))
+        elif fields[:1] == ["vt"]:
+            uvs.append(tuple(float(x) for x in fields[1:3]))
+        elif fields[:1] == ["f"]:
+            corners = [[int(i) - 1 for i in corner.split("/")[:2]] for corner in fields[1:]]
+            for k in range(1, len(corners) - 1):
+                triangle = [corners[0], corners[k], corners[k + 1]]
+                table[frozenset(positions[p] for p, _ in triangle)] = {positions[p]: uvs[t] for p, t in triangle}
+    return table
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", list(PARTS), ids=[v[0] for v in PARTS.values()])
+def test_obj_uvs_are_kept_per_face_corner(imported, key):
+    bundle, output, _ = imported[key]
+    assert "kept the OBJ's UVs; no texture in its material: the default fabric texture" in output
+    assert bundle.spec.uv == "uv.npz" and read_texture(bundle.uv.texture).tobytes() == fabric_texture().tobytes()
+    mesh = read_obj(outfit(key[0]), 10**6)
+    positions = mesh.vertices[components(mesh)[key[1]]]  # the file's position of each bundle vertex
+    table = obj_corner_uvs(outfit(key[0]))
+    for face, corner_uvs in zip(bundle.faces, bundle.uv.corners()):
+        expected = table[frozenset(map(tuple, positions[face]))]
+        np.testing.assert_allclose(corner_uvs, [expected[tuple(positions[v])] for v in face], atol=1e-6)
+
+
+@pytest.mark.slow
+def test_obj_without_uvs_gets_an_atlas(cli, home, tmp_path):
+    path = single_part(tmp_path, "female_sportsuit01", 0)  # positions and faces only
+    result = cli("add-garment", path, "--name", "no-uvs")
+    assert result.exit_code == 0, repr(result.exception)
+    assert "the OBJ has no UVs (a vt on every face corner): made a UV atlas with the default fabric texture" in result.output
+    bundle = load_bundle(home / "garments" / "no-uvs")
+    assert bundle.uv.uv_faces.shape == bundle.faces.shape and bundle.output_size == 911
+    assert len(bundle.vertices) < len(bundle.uv.uv) < 1.5 * len(bundle.vertices)  # charts, not a chart per face
+    assert read_texture(bundle.uv.texture).tobytes() == fabric_texture().tobytes()
+
+
+@pytest.mark.slow
+def test_material_texture_goes_into_the_bundle(cli, home, tmp_path):
+    folder = tmp_path / "textured"
+    (folder / "maps").mkdir(parents=True)
+    cv2.imwrite(str(folder / "maps" / "cloth.jpg"), np.tile(np.arange(0, 256, 4, dtype=np.uint8)[:, None, None], (1, 64, 3)))
+    (folder / "outfit.mtl").write_text("newmtl cloth\nKd 1 1 1\nmap_Kd -s 1 1 1 maps/cloth.jpg\n")
+    obj = folder / "outfit.obj"
+    obj.write_text("mtllib outfit.mtl\nusemtl cloth\n" + outfit("female_sportsuit01").read_text())
+    assert material_texture(obj) == folder / "maps" / "cloth.jpg"
+    result = cli("add-garment", obj, "--part", "0", "--name", "textured")
+    assert result.exit_code == 0, repr(result.exception)
+    assert "kept the OBJ's UVs; texture cloth.jpg from its material" in result.output
+    bundle = load_bundle(home / "garments" / "textured")
+    assert bundle.spec.texture == "texture.jpg"
+    assert bundle.uv.texture.read_bytes() == (folder / "maps" / "cloth.jpg").read_bytes()
+
+
+def test_material_texture_needs_an_existing_image(tmp_path):
+    obj = write_text(tmp_path / "a.obj", "mtllib missing.mtl a.mtl\nv 0 0 0\n")
+    assert material_texture(obj) is None  # a.mtl does not exist yet
+    write_text(tmp_path / "a.mtl", "newmtl a\nmap_Kd gone.png\n")
+    assert material_texture(obj) is None
+    write_text(tmp_path / "gone.png", "not an image")
+    assert material_texture(obj) is None
+
+
 @pytest.mark.slow
 def test_added_garments_are_listed_and_shown(imported, cli, tmp_path):
     listed = cli("list-garments")
@@ -266,6 +340,24 @@ f 1 2 3 4\nf 2/1/1 5/1/1 6/1/1 3/1/1 7/1/1\nf -7 -6 -5\nf 1//1 2//1 3//1\nf 1 1 
     mesh = read_obj(write_text(tmp_path / "mixed.obj", text), max_faces=100)
     assert len(mesh.vertices) == 6  # vertex 7 duplicates vertex 2 and is welded to it
     assert sorted(map(tuple, np.sort(mesh.faces, axis=1))) == [(0, 1, 2), (0, 2, 3), (1, 2, 5), (1, 4, 5)]
+    assert mesh.uv is None  # some corners have no vt
+
+
+def test_obj_reader_keeps_uvs_per_face_corner(tmp_path):
+    """Two quads sharing an edge that is a UV seam (split vertices, welded by position), one given
+    with relative indices, and a degenerate face: the UVs follow each corner through it all."""
+    text = """v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 1 0 0\nv 2 0 0\nv 2 1 0\nv 1 1 0
+vt 0 0\nvt 0.5 0\nvt 0.5 1\nvt 0 1\nvt 0.6 0\nvt 1 0\nvt 1 1\nvt 0.6 1
+f 1/1 2/2 3/3 4/4\nf -4/-4 -3/-3 -2/-2 -1/-1\nf 1/1 1/1 2/2
+"""
+    mesh = read_obj(write_text(tmp_path / "seam.obj", text), max_faces=100)
+    assert len(mesh.vertices) == 6 and len(mesh.uv) == 8
+    corner = {(tuple(mesh.vertices[v]), tuple(mesh.uv[t])) for f, tf in zip(mesh.faces, mesh.uv_faces) for v, t in zip(f, tf)}
+    assert ((1.0, 0.0, 0.0), (0.5, 0.0)) in corner and ((1.0, 0.0, 0.0), (0.6, 0.0)) in corner  # one vertex, two UVs
+    for face, uv_face in zip(mesh.faces, mesh.uv_faces):
+        x, y = mesh.vertices[face, :2].T
+        u = x / 2 if x.mean() < 1 else 0.6 + 0.4 * (x - 1)  # left quad: u 0-0.5; right quad: u 0.6-1
+        np.testing.assert_allclose(mesh.uv[uv_face], np.stack([u, y], axis=1))
 
 
 def write_text(path: Path, text: str) -> Path:

@@ -136,6 +136,17 @@ def test_generator_is_deterministic(tmp_path, body):
     assert np.array_equal(fresh.binding.contact_vertices, shipped.binding.contact_vertices)
     np.testing.assert_array_equal(fresh.binding.skin_weights, shipped.binding.skin_weights)
     assert fresh.spec == replace(shipped.spec, checkpoint=None)  # the shipped checkpoint is added by ship-checkpoint
+    np.testing.assert_array_equal(fresh.uv.uv, shipped.uv.uv)  # the xatlas atlas too
+    np.testing.assert_array_equal(fresh.uv.uv_faces, shipped.uv.uv_faces)
+    assert fresh.uv.texture.read_bytes() == shipped.uv.texture.read_bytes()
+
+
+@pytest.mark.parametrize("name", BUILTINS)
+def test_builtins_have_a_uv_atlas_and_the_fabric_texture(bundles, name):
+    bundle = bundles[name]
+    assert (bundle.spec.uv, bundle.spec.texture) == ("uv.npz", "texture.png")
+    assert bundle.uv.uv_faces.shape == bundle.faces.shape and bundle.uv.texture.is_file()
+    assert len(bundle.vertices) < len(bundle.uv.uv) < 1.3 * len(bundle.vertices)  # a few seams
 
 
 def test_make_builtin_garments_refuses_an_unknown_name(tmp_path):

@@ -9,7 +9,10 @@ import yaml
 
 from garmentkit import body2d
 from garmentkit.errors import BundleError, InputError
+from garmentkit.garment.atlas import make_atlas
 from garmentkit.garment.bundle import GarmentSpec, load_bundle, write_bundle
+from garmentkit.garment.fabric import write_fabric_texture
+from garmentkit.garment.uv import UVMap
 from garmentkit.body.poses import PoseSampler
 from garmentkit.garment.derive import anchor_weights, bind_garment
 
@@ -25,6 +28,17 @@ def bundle_dir(tmp_path, tights_top_mesh, top_binding):
     vertices, faces = tights_top_mesh
     spec = GarmentSpec(name="testtop", kind="top", output_size=len(vertices), segmentation_classes=["upper_clothes"])
     return write_bundle(tmp_path / "testtop", spec, vertices, faces, top_binding)
+
+
+@pytest.fixture()
+def uv_bundle_dir(tmp_path, tights_top_mesh, top_binding):
+    """A bundle with an atlas and the fabric texture."""
+    vertices, faces = tights_top_mesh
+    atlas = make_atlas(vertices, faces)
+    uv = UVMap(atlas.uv, atlas.uv_faces, write_fabric_texture(tmp_path / "fabric.png"))
+    spec = GarmentSpec(name="uvtop", kind="top", output_size=len(vertices), segmentation_classes=["upper_clothes"],
+                       uv="uv.npz", texture="texture.png")
+    return write_bundle(tmp_path / "uvtop", spec, vertices, faces, top_binding, uv=uv)
 
 
 def test_binding_contacts_touch_the_body_and_skinning_is_normalised(body, tights_top_mesh, top_binding):
@@ -81,6 +95,19 @@ def test_written_bundle_loads_back(bundle_dir, tights_top_mesh):
     assert bundle.name == "testtop" and bundle.output_size == len(tights_top_mesh[0])
     np.testing.assert_allclose(bundle.vertices, tights_top_mesh[0], atol=1e-6)
     assert np.array_equal(bundle.faces, tights_top_mesh[1])
+    assert bundle.uv is None and bundle.spec.uv is None  # bundles without UVs load as before
+
+
+def test_uv_and_texture_load_back(uv_bundle_dir, tights_top_mesh, tmp_path):
+    bundle = load_bundle(uv_bundle_dir)
+    atlas = make_atlas(*tights_top_mesh)
+    assert np.array_equal(bundle.uv.uv, atlas.uv) and np.array_equal(bundle.uv.uv_faces, atlas.uv_faces)
+    assert bundle.uv.corners().shape == (len(bundle.faces), 3, 2)
+    assert bundle.uv.texture == uv_bundle_dir / "texture.png"
+    assert bundle.uv.texture.read_bytes() == (tmp_path / "fabric.png").read_bytes()
+    assert len(bundle.vertices) == bundle.output_size  # per-corner UVs: no vertex is split
+    _edit_spec(uv_bundle_dir, texture=None)
+    assert load_bundle(uv_bundle_dir).uv.texture is None  # UVs without a texture are allowed
 
 
 def _edit_spec(bundle_dir, **changes):
@@ -111,6 +138,37 @@ def test_broken_bundles_fail_in_one_line(bundle_dir, damage, message):
     damage(bundle_dir)
     with pytest.raises(BundleError) as info:
         load_bundle(bundle_dir)
+    assert message in str(info.value)
+    assert "\n" not in str(info.value)
+
+
+def _edit_uv(bundle_dir, **arrays):
+    with np.load(bundle_dir / "uv.npz") as data:
+        saved = dict(data)
+    saved.update(arrays)
+    np.savez(bundle_dir / "uv.npz", **saved)
+
+
+@pytest.mark.parametrize(
+    ("damage", "message"),
+    [
+        (lambda d: (d / "uv.npz").unlink(), "missing UV map uv.npz"),
+        (lambda d: (d / "texture.png").unlink(), "missing texture texture.png"),
+        (lambda d: (d / "texture.png").write_bytes(b"not an image"), "texture texture.png is not an image OpenCV can read"),
+        (lambda d: (d / "uv.npz").write_bytes(b"garbage"), "UV map uv.npz is invalid"),
+        (lambda d: _edit_uv(d, uv_faces=np.zeros((3, 3), np.int64)), "uv_faces must be ("),
+        (lambda d: _edit_uv(d, uv=np.full((5, 2), 0.5, np.float32)), "uv_faces index out of range"),
+        (lambda d: _edit_uv(d, uv=np.load(d / "uv.npz")["uv"] * 2), "outside [0, 1]"),
+        (lambda d: _edit_uv(d, uv=np.load(d / "uv.npz")["uv"] * np.nan), "NaN or infinite"),
+        (lambda d: _edit_uv(d, uv=None), "UV map uv.npz is invalid"),
+        (lambda d: _edit_spec(d, uv=None), "needs texture coordinates"),
+        (lambda d: _edit_spec(d, texture="../../secret.png"), "must be a path inside the bundle"),
+    ],
+)
+def test_broken_uv_maps_fail_in_one_line(uv_bundle_dir, damage, message):
+    damage(uv_bundle_dir)
+    with pytest.raises(BundleError) as info:
+        load_bundle(uv_bundle_dir)
     assert message in str(info.value)
     assert "\n" not in str(info.value)
 

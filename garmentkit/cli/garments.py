@@ -45,7 +45,7 @@ def show_garment(
     bundle = load_garment(name)
     body = load_body_model(cfg.body.model)
     target = out or Path(cfg.output_dir) / "garments" / f"{name}.png"
-    write_png(target, preview_image(bundle.vertices, bundle.faces, bundle.binding, body, title=name))
+    write_png(target, preview_image(bundle.vertices, bundle.faces, bundle.binding, body, title=name, uv=bundle.uv))
     typer.echo(summarize(bundle))
     typer.echo(f"preview     {target}")
 

@@ -10,13 +10,20 @@
     units: m                     # metres, Z up, body faces -Y (see garmentkit.body.model)
     template: template.obj       # triangle mesh
     derived: derived.npz         # contacts, anchors, skinning (see GarmentBinding)
+    uv: uv.npz                   # texture coordinates per face corner, or null (no UVs)
+    texture: texture.png         # the image the UVs index (any file OpenCV reads), or null; needs uv
     output_size: 3120            # vertex count = network output size
     segmentation_classes: [upper_clothes]
     preview: preview.png
     source: {...}                # how the template was made (generator or imported OBJ)
     checkpoint: checkpoint       # shipped CRNet checkpoint folder (safetensors + JSON), or null
 
-Every array in ``derived.npz`` is loaded with ``allow_pickle=False``.
+``uv.npz`` holds ``uv`` (T, 2) float32 in [0, 1] (OBJ convention, v up: image pixel
+(u * width, (1 - v) * height)) and ``uv_faces`` (F, 3) int64, the ``uv`` row of each corner of each
+template face. UVs are per face corner, so seams need no vertex split and the vertex count stays the
+output size (``garmentkit.garment.uv``). Bundles without ``uv`` load with ``GarmentBundle.uv`` None.
+
+Every array in ``derived.npz`` and ``uv.npz`` is loaded with ``allow_pickle=False``.
 """
 
 import shutil
@@ -31,6 +38,7 @@ import yaml
 from garmentkit.atomic import write_folder_atomic
 from garmentkit.errors import BundleError
 from garmentkit.garment.binding import GarmentBinding
+from garmentkit.garment.uv import UVMap, read_texture
 
 FORMAT_VERSION = 1
 KINDS = ("top", "dress", "skirt", "pants", "other")
@@ -40,6 +48,8 @@ DERIVED_FILE = "derived.npz"
 #: The file that makes a folder a garment bundle.
 BUNDLE_FILE = "garment.yaml"
 PREVIEW_FILE = "preview.png"
+UV_FILE = "uv.npz"
+TEXTURE_FILE = "texture.png"
 #: The file that makes a folder a checkpoint (``garmentkit.train.checkpoint``).
 CHECKPOINT_META_FILE = "checkpoint.json"
 
@@ -57,6 +67,8 @@ class GarmentSpec:
     units: str = "m"
     template: str = TEMPLATE_FILE
     derived: str = DERIVED_FILE
+    uv: str | None = None
+    texture: str | None = None
     preview: str = PREVIEW_FILE
     source: dict[str, Any] = field(default_factory=dict)
     checkpoint: str | None = None
@@ -72,6 +84,7 @@ class GarmentBundle:
     vertices: np.ndarray  # (M, 3) float32, canonical frame, metres
     faces: np.ndarray  # (F, 3) int64
     binding: GarmentBinding
+    uv: UVMap | None = None  # per-corner texture coordinates and texture, when the bundle has them
 
     @property
     def name(self) -> str:
@@ -116,7 +129,7 @@ def _read_spec(path: Path) -> GarmentSpec:
     bad = [c for c in spec.segmentation_classes if c not in SEGMENTATION_CLASSES]
     if not spec.segmentation_classes or bad:
         _fail(path, f"segmentation_classes must be a non-empty subset of {list(SEGMENTATION_CLASSES)}")
-    for key in ("template", "derived", "preview", "checkpoint"):
+    for key in ("template", "derived", "uv", "texture", "preview", "checkpoint"):
         value = getattr(spec, key)
         if value is not None and (Path(value).is_absolute() or ".." in Path(value).parts):
             _fail(path, f"{key} '{value}' must be a path inside the bundle")
@@ -142,6 +155,28 @@ def _read_mesh(path: Path, spec: GarmentSpec) -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
+def _read_uv(path: Path, spec: GarmentSpec, face_count: int) -> UVMap | None:
+    """The bundle's UV map with its texture (None without ``uv``), checked against the template."""
+    if spec.uv is None:
+        if spec.texture is not None:
+            _fail(path, f"texture {spec.texture} needs texture coordinates (garment.yaml: uv)")
+        return None
+    if not (path / spec.uv).is_file():
+        _fail(path, f"missing UV map {spec.uv}")
+    texture = None if spec.texture is None else path / spec.texture
+    if texture is not None:
+        if not texture.is_file():
+            _fail(path, f"missing texture {spec.texture}")
+        try:
+            read_texture(texture)
+        except ValueError as exc:
+            _fail(path, f"texture {exc}")
+    try:
+        return UVMap.load(path / spec.uv, face_count, texture)
+    except (OSError, ValueError) as exc:
+        _fail(path, f"UV map {spec.uv} is invalid ({' '.join(str(exc).split())[:160]})")
+
+
 def load_bundle(path: Path) -> GarmentBundle:
     """Load and validate the bundle in ``path``; any problem is a one-line ``BundleError``."""
     path = Path(path)
@@ -160,22 +195,28 @@ def load_bundle(path: Path) -> GarmentBundle:
         _fail(path, f"derived data {spec.derived} is invalid ({' '.join(str(exc).split())[:160]})")
     if spec.checkpoint is not None and not (path / spec.checkpoint / CHECKPOINT_META_FILE).is_file():
         _fail(path, f"missing checkpoint {spec.checkpoint} (a folder with {CHECKPOINT_META_FILE})")
-    return GarmentBundle(path=path, spec=spec, vertices=vertices, faces=faces, binding=binding)
+    uv = _read_uv(path, spec, len(faces))
+    return GarmentBundle(path=path, spec=spec, vertices=vertices, faces=faces, binding=binding, uv=uv)
 
 
 def write_bundle(
     target: Path, spec: GarmentSpec, vertices: np.ndarray, faces: np.ndarray, binding: GarmentBinding,
-    extra_files: dict[str, Path] | None = None,
+    extra_files: dict[str, Path] | None = None, uv: UVMap | None = None,
 ) -> Path:
     """Write a complete bundle to ``target`` atomically (built in a temporary folder, then moved).
 
-    ``extra_files`` maps bundle-relative names to files to copy in (e.g. the preview PNG).
+    ``extra_files`` maps bundle-relative names to files to copy in (e.g. the preview PNG). ``uv``
+    is written to ``spec.uv`` and its texture copied to ``spec.texture`` (both must be set then).
     An existing bundle at ``target`` is replaced only once the new one is complete.
     """
     def build(staging: Path) -> None:
         mesh = trimesh.Trimesh(vertices=np.asarray(vertices, dtype=np.float64), faces=faces, process=False)
         mesh.export(staging / spec.template, file_type="obj", include_normals=False, include_texture=False)
         binding.save(staging / spec.derived)
+        if uv is not None:
+            uv.save(staging / spec.uv)
+            if uv.texture is not None:
+                shutil.copyfile(uv.texture, staging / spec.texture)
         for name, source in (extra_files or {}).items():
             shutil.copyfile(source, staging / name)
         write_spec(staging, spec)

@@ -2,7 +2,9 @@
 
 Steps: read and clean the OBJ (``obj_input``), split it into parts (connected components), find
 its units and up axis and put it on the body (``align``), pick one part, decimate it if large,
-refine the fit, derive its binding and classes (``derive``), write the bundle with a preview.
+refine the fit, derive its binding and classes (``derive``), write the bundle with a preview. The
+OBJ's UVs and material texture go into the bundle when they survive (no decimation, UVs in
+[0, 1]); otherwise the bundle gets an xatlas atlas and the default fabric, and a note says why.
 """
 
 import hashlib
@@ -20,8 +22,10 @@ from garmentkit.garment.align import SCALE_SLACK, UNITS, Placement, fit_similari
 from garmentkit.garment.assemble import bundle_from_mesh
 from garmentkit.garment.bundle import KINDS, PREVIEW_FILE, GarmentBundle, load_bundle
 from garmentkit.garment.hems import free_hems
-from garmentkit.garment.obj_input import ObjMesh, decimate, read_obj, submesh
+from garmentkit.garment.obj_input import ObjMesh, decimate, read_obj, select_faces
+from garmentkit.garment.obj_material import material_texture
 from garmentkit.garment.parts import choose_part, split_parts
+from garmentkit.garment.uv import UVMap
 from garmentkit.geometry import MeshQuery
 from garmentkit.paths import user_garments_dir
 from garmentkit.plugins.registry import garment_entries
@@ -104,6 +108,22 @@ def _check_residual(residual: float, cfg: DictConfig) -> None:
                          "at the origin in the A-pose")
 
 
+def _obj_uv(garment: ObjMesh, had_uv: bool, path: Path, notes: list[str]) -> UVMap | None:
+    """The OBJ's own UVs (and its material's texture) for the bundle, or None for an atlas; a note
+    says which."""
+    atlas = "made a UV atlas with the default fabric texture"
+    if garment.uv is None:
+        notes.append(f"decimation does not keep UVs: {atlas}" if had_uv else f"the OBJ has no UVs (a vt on every face corner): {atlas}")
+        return None
+    if garment.uv.min() < 0 or garment.uv.max() > 1:
+        notes.append(f"UVs outside [0, 1] (a tiling texture) are not supported: {atlas}")
+        return None
+    texture = material_texture(path)
+    notes.append(f"kept the OBJ's UVs; texture {texture.name} from its material" if texture is not None
+                 else "kept the OBJ's UVs; no texture in its material: the default fabric texture")
+    return UVMap(garment.uv.astype(np.float32), garment.uv_faces, texture)
+
+
 def import_garment(path: Path, options: ImportOptions, cfg: DictConfig) -> ImportResult:
     """Read, place, fit, bind and write the garment in ``path``; any problem is an ``InputError``.
     The OBJ is read and checked before the body model is loaded, so bad input fails at once."""
@@ -122,7 +142,7 @@ def import_garment(path: Path, options: ImportOptions, cfg: DictConfig) -> Impor
     target = bundle_target(name, options.force)
 
     chosen = parts[index or 0].vertices
-    garment = submesh(mesh.vertices, mesh.faces[np.isin(mesh.faces, chosen).all(axis=1)])
+    garment = select_faces(mesh, np.isin(mesh.faces, chosen).all(axis=1))
     if len(garment.faces) > limits.target_faces:
         dense, garment = len(garment.faces), decimate(garment, limits.target_faces)
         notes.append(f"decimated {dense} triangles to {len(garment.faces)} (add_garment.target_faces={limits.target_faces})")
@@ -137,13 +157,14 @@ def import_garment(path: Path, options: ImportOptions, cfg: DictConfig) -> Impor
     residual = median_distance(aligned, query)
     _check_residual(residual, cfg)
     vertices = fit_to_body(aligned, garment.faces, query, cfg.garment_build.ease_m).astype(np.float32)
+    uv = _obj_uv(garment, mesh.uv is not None, path, notes)
     free = free_hems(garment.faces, query.closest(vertices).distance, cfg.garment_build.contact_threshold_m)
     source = {"obj": str(path.resolve()), "sha256": hashlib.sha256(path.read_bytes()).hexdigest(),
               "units": placement.units, "up_axis": placement.up_axis, "part": index,
               "scale": round(transform.scale, 6), "fit_residual_m": round(residual, 5)}
     description = f"imported from {path.name}" + (f" (part {index})" if index is not None else "")
     written = bundle_from_mesh(target, vertices, garment.faces, body, cfg, description=description, source=source,
-                               kind=options.kind, free=free)
+                               kind=options.kind, free=free, uv=uv)
     if written.kind != written.inferred_kind:
         notes.append(f"kind {written.kind} (given) instead of {written.inferred_kind} (inferred)")
     return ImportResult(load_bundle(target), target / PREVIEW_FILE, notes)

@@ -22,5 +22,7 @@ def summarize(bundle: GarmentBundle) -> str:
     ]
     if "fit_residual_m" in spec.source:
         lines.append(f"fit         residual {spec.source['fit_residual_m'] * 1000:.1f} mm (median distance to the body surface after alignment)")
+    if bundle.uv is not None:
+        lines.append(f"uv          {len(bundle.uv.uv)} texture coordinates (per face corner), texture {spec.texture or 'none'}")
     lines.append(f"checkpoint  {spec.checkpoint or 'none'}")
     return "\n".join(lines)

@@ -8,6 +8,8 @@ body_model: anny
 units: m
 template: template.obj
 derived: derived.npz
+uv: uv.npz
+texture: texture.png
 preview: preview.png
 source:
   generator: garmentkit.garment.builtin_templates.make_template
