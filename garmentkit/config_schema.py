@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from garmentkit.config_checks import require, require_spec, values_field
 from garmentkit.evaluate.config import EvaluateConfig
 from garmentkit.model.config import LossConfig, ModelConfig
+from garmentkit.retarget.config import ExportConfig, RefineConfig
 from garmentkit.train.config import TrainConfig
 
 
@@ -243,3 +244,5 @@ class GarmentkitConfig:
     loss: LossConfig = field(default_factory=LossConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
+    refine: RefineConfig = field(default_factory=RefineConfig)
+    export: ExportConfig = field(default_factory=ExportConfig)

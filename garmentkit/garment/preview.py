@@ -8,6 +8,7 @@ from garmentkit.body.model import BodyModel
 from garmentkit.garment.binding import GarmentBinding
 from garmentkit.garment.uv import UVMap, read_texture
 from garmentkit.render.raycast import Mesh, Render, frame_pixels, render
+from garmentkit.render.texturing import screen_texture, texture_colors
 
 BODY_COLOR = (0.78, 0.72, 0.66)
 GARMENT_COLOR = (0.20, 0.45, 0.85)
@@ -16,41 +17,12 @@ REGION_COLORS = [(0, 0, 230), (0, 160, 0), (0, 140, 255), (200, 0, 200), (200, 2
                  (120, 60, 0), (60, 0, 120), (0, 90, 90), (90, 90, 0)]
 
 
-def _texture_garment(panel: np.ndarray, frame: Render, yaw: float, vertices: np.ndarray, faces: np.ndarray,
-                     uv: UVMap, texture: np.ndarray) -> None:
+def _texture_garment(panel: np.ndarray, frame: Render, uv: UVMap, texture: np.ndarray) -> None:
     """Colour the garment's pixels of ``panel`` (BGR; the garment drawn white, so its value is the
-    shading) with ``texture``: the hit triangle's corner UVs interpolated at the pixel centre."""
+    shading) with ``texture``."""
     ys, xs = np.nonzero(frame.mesh_id == 1)
-    triangles = frame.triangle_id[ys, xs]
-    corners = frame_pixels(vertices[faces[triangles]].reshape(-1, 3), frame, yaw).reshape(-1, 3, 2)
-    edges = np.stack([corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]], axis=2)
-    offset = np.stack([xs, ys], axis=1) - corners[:, 0]
-    b12 = np.linalg.solve(edges + 1e-9 * np.eye(2), offset[..., None])[..., 0]  # orthographic: 2D weights are 3D weights
-    weights = np.concatenate([1 - b12.sum(axis=1, keepdims=True), b12], axis=1).clip(0, 1)
-    texel = np.einsum("nc,ncd->nd", weights / weights.sum(axis=1, keepdims=True), uv.corners()[triangles])
-    height, width = texture.shape[:2]
-    rows = -(-len(texel) // 1024)  # remap takes maps under 32767 a side: lay the pixels out 1024 wide
-    grid = np.zeros((rows * 1024, 2), np.float32)
-    grid[: len(texel)] = np.stack([texel[:, 0] * width, (1 - texel[:, 1]) * height], axis=1) - 0.5  # v up
-    grid = grid.reshape(rows, 1024, 2)
-    color = cv2.remap(texture, grid[..., 0], grid[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_WRAP)
-    color = color.reshape(-1, 3)[: len(texel)]
+    color = texture_colors(texture, uv, frame.triangle_id[ys, xs], frame.barycentric[ys, xs])
     panel[ys, xs] = (color * (panel[ys, xs] / 255.0)).astype(np.uint8)
-
-
-def _screen_texture(texture: np.ndarray, vertices: np.ndarray, faces: np.ndarray, uv: UVMap,
-                    pixels_per_metre: float) -> np.ndarray:
-    """``texture`` scaled down to about one texel per screen pixel (area-averaged), so a fine weave
-    does not alias into noise."""
-    p = vertices[faces].astype(np.float64)
-    area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
-    t = uv.corners().astype(np.float64)
-    d1, d2 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
-    uv_area = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]).sum()
-    texels_per_pixel = np.sqrt(uv_area * texture.shape[0] * texture.shape[1] / area) / pixels_per_metre
-    if texels_per_pixel <= 1:
-        return texture
-    return cv2.resize(texture, None, fx=1 / texels_per_pixel, fy=1 / texels_per_pixel, interpolation=cv2.INTER_AREA)
 
 
 def preview_image(vertices: np.ndarray, faces: np.ndarray, binding: GarmentBinding, body: BodyModel,
@@ -65,8 +37,8 @@ def preview_image(vertices: np.ndarray, faces: np.ndarray, binding: GarmentBindi
         frame = render(meshes, yaw_deg=yaw, size=size)
         panel = cv2.cvtColor(frame.image, cv2.COLOR_RGB2BGR)
         if textured:
-            texture = _screen_texture(read_texture(uv.texture), vertices, faces, uv, frame.pixels_per_metre)
-            _texture_garment(panel, frame, yaw, vertices, faces, uv, texture)
+            texture = screen_texture(read_texture(uv.texture), vertices, faces, uv, frame.pixels_per_metre)
+            _texture_garment(panel, frame, uv, texture)
         pixels = frame_pixels(vertices[binding.contact_vertices], frame, yaw)
         for (x, y), region in zip(pixels, binding.contact_region):
             xi, yi = int(round(x)), int(round(y))

@@ -31,6 +31,7 @@ class Render:
     depth: np.ndarray  # (H, W) float32, inf on background
     mesh_id: np.ndarray  # (H, W) int64
     triangle_id: np.ndarray  # (H, W) int64, -1 on background
+    barycentric: np.ndarray  # (H, W, 2) float32, see ``Hits``
     pixels_per_metre: float
     origin: np.ndarray  # (2,) canonical-frame (u, v) at the image centre
 
@@ -53,6 +54,7 @@ class Hits:
     mesh_id: np.ndarray  # (N,) int64 index into the scene's meshes
     triangle_id: np.ndarray  # (N,) int64
     normals: np.ndarray  # (N, 3) float32 flat normal of the hit triangle
+    barycentric: np.ndarray  # (N, 2) float32 (b1, b2): the hit is (1 - b1 - b2) p0 + b1 p1 + b2 p2
 
 
 class Scene:
@@ -79,7 +81,8 @@ class Scene:
         found = np.isfinite(depth)
         return Hits(depth, np.where(found, hit["geometry_ids"].numpy().astype(np.int64), -1),
                     np.where(found, hit["primitive_ids"].numpy().astype(np.int64), -1),
-                    np.where(found[:, None], hit["primitive_normals"].numpy(), 0).astype(np.float32))
+                    np.where(found[:, None], hit["primitive_normals"].numpy(), 0).astype(np.float32),
+                    np.where(found[:, None], hit["primitive_uvs"].numpy(), 0).astype(np.float32))
 
 
 def shade(hits: Hits, forward: np.ndarray, colors: list[tuple[float, float, float]], size: int,
@@ -113,7 +116,7 @@ def render(meshes: list[Mesh], yaw_deg: float = 0.0, size: int = 512, margin: fl
     return Render(
         image=shade(hits, forward, [m.color for m in meshes], size, background),
         depth=hits.depth.reshape(size, size), mesh_id=hits.mesh_id.reshape(size, size),
-        triangle_id=hits.triangle_id.reshape(size, size), pixels_per_metre=float(scale), origin=centre,
+        triangle_id=hits.triangle_id.reshape(size, size), barycentric=hits.barycentric.reshape(size, size, 2), pixels_per_metre=float(scale), origin=centre,
     )
 
 

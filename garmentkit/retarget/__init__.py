@@ -1,0 +1,1 @@
+"""Retargeting one photo or clip: detect, CRNet, per-image refinement, export."""

@@ -1,0 +1,57 @@
+"""Typed config of ``retarget``: the online refinement (``refine``) and the export (``export``)."""
+
+from dataclasses import dataclass
+
+from garmentkit.config_checks import require, values_field
+
+
+@dataclass
+class RefineConfig:
+    """Online refinement (paper Sec. 3.4, supplementary Algorithm 1) on a copy of CRNet's heads.
+
+    Phase 1 updates the camera head with L_c, phase 2 the deformation head with L_c, phase 3 both
+    with ``phase3_contact_weight``·L_c + L_d at ``phase3_lr_scale`` (camera, deformation) times
+    their learning rates (the paper's 0.01 and 0.1). A phase ends when the loss changed by less than
+    ``tolerance`` (relative) over ``patience`` iterations, or at its iteration cap; all phases
+    together stop at ``time_budget_s``. ``rigidity_weight`` keeps each edge's length near the
+    feed-forward prediction's (squared relative change), so the garment cannot collapse or blow up.
+    """
+
+    enabled: bool = True
+    iterations: list[int] = values_field(60, 60, 80)  # caps of phases 1, 2, 3
+    lr_camera: float = 2e-3  # Adam on the camera head
+    lr_deformation: float = 1e-3  # Adam on the deformation head
+    phase3_lr_scale: list[float] = values_field(0.01, 0.1)  # camera, deformation (paper)
+    phase3_contact_weight: float = 0.5
+    silhouette_weight: float = 1.0
+    rigidity_weight: float = 1.0
+    tolerance: float = 1e-3
+    patience: int = 5
+    time_budget_s: float = 1.5
+
+    def __post_init__(self) -> None:
+        require(len(self.iterations) == 3 and all(0 <= n <= 10_000 for n in self.iterations), "refine.iterations",
+                "must be three iteration caps in 0..10000 (phases 1, 2, 3)")
+        require(0 < self.lr_camera <= 1 and 0 < self.lr_deformation <= 1, "refine.lr_camera", "learning rates must be in (0, 1]")
+        require(len(self.phase3_lr_scale) == 2 and all(0 <= v <= 1 for v in self.phase3_lr_scale), "refine.phase3_lr_scale",
+                "must be two factors in [0, 1] (camera, deformation)")
+        for name in ("phase3_contact_weight", "silhouette_weight", "rigidity_weight"):
+            require(getattr(self, name) >= 0, f"refine.{name}", "must be >= 0")
+        require(0 <= self.tolerance < 1, "refine.tolerance", "must be in [0, 1)")
+        require(self.patience >= 1, "refine.patience", "must be at least 1")
+        require(self.time_budget_s > 0, "refine.time_budget_s", "must be positive")
+
+
+@dataclass
+class ExportConfig:
+    """What ``retarget`` / ``export`` write besides the mesh, camera and masks."""
+
+    views: list[float] = values_field(-90.0, -45.0, 45.0, 90.0, 180.0)  # yaw offsets of the view strip, degrees
+    view_size: int = 320  # pixels per view
+    overlay_alpha: float = 0.8  # opacity of the garment in overlay.png
+
+    def __post_init__(self) -> None:
+        require(1 <= len(self.views) <= 12, "export.views", "must list 1..12 yaw offsets")
+        require(64 <= self.view_size <= 2048, "export.view_size", "must be in 64..2048 pixels")
+        require(0 < self.overlay_alpha <= 1, "export.overlay_alpha", "must be in (0, 1]")
+

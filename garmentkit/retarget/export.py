@@ -1,0 +1,120 @@
+"""Export a retargeted photo: one folder, written atomically, that other tools and viewers can use.
+
+Files: ``garment.obj`` (+ ``.mtl`` and texture) and ``garment.glb`` in the photo's camera frame
+(``photo_camera``: OpenGL axes, metres), ``camera.json`` (orthographic intrinsics of the photo's
+pixels), ``mask.png`` (the garment's silhouette in the photo's pixels), ``overlay.png``,
+``views.png`` (other angles), ``diagnostic.png`` (contacts and silhouettes), ``result.json`` (losses
+before and after refinement, silhouette IoU with the clothing mask, share inside the person mask,
+seconds per step) and what ``garmentkit export`` needs to redo it (``result.RetargetState``).
+"""
+
+import json
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import cv2
+import numpy as np
+import trimesh
+from PIL import Image
+
+from garmentkit.atomic import write_folder_atomic
+from garmentkit.errors import InputError
+from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.garment.uv import UVMap, read_texture, split_for_export, write_textured_obj
+from garmentkit.retarget.config import ExportConfig
+from garmentkit.retarget.diagnostic import diagnostic_image
+from garmentkit.retarget.drawing import drawn_size, overlay, render_in_photo, view_strip
+from garmentkit.retarget.result import RESULT_FILE, RetargetState
+
+
+@dataclass
+class Exported:
+    """The folder written, its files and the ``result.json`` content."""
+
+    folder: Path
+    files: list[Path]
+    summary: dict
+
+
+def check_output_folder(out: Path) -> None:
+    """Refuse a folder that holds anything but an earlier export (it is replaced whole)."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out} is a file, not a folder")
+    if out.is_dir() and any(out.iterdir()) and not (out / RESULT_FILE).is_file():
+        raise InputError(f"--out {out} holds other files; give an empty or new folder (or an earlier retarget result)")
+
+
+def load_texture(path: Path | None, bundle: GarmentBundle) -> tuple[np.ndarray | None, UVMap | None]:
+    """The texture to draw with (BGR) and the UV map naming it: ``path``, else the bundle's own."""
+    if bundle.uv is None:
+        if path is not None:
+            raise InputError(f"garment '{bundle.name}' has no UVs, so it cannot be re-textured")
+        return None, None
+    uvmap = replace(bundle.uv, texture=Path(path)) if path is not None else bundle.uv
+    if uvmap.texture is None:
+        return None, uvmap
+    try:
+        return read_texture(uvmap.texture), uvmap
+    except ValueError:
+        raise InputError(f"--texture {path}: not an image file") from None
+
+
+def masks_measures(garment: np.ndarray, clothing: np.ndarray, person: np.ndarray) -> dict[str, float]:
+    """Silhouette IoU with the clothing mask and the share of the silhouette inside the person mask."""
+    union = int((garment | clothing).sum())
+    area = int(garment.sum())
+    return {"silhouette_iou": float((garment & clothing).sum() / union) if union else 0.0,
+            "inside_person": float((garment & person).sum() / area) if area else 0.0,
+            "garment_px": area}
+
+
+def _write_glb(path: Path, vertices: np.ndarray, faces: np.ndarray, uvmap: UVMap | None) -> None:
+    if uvmap is None:
+        trimesh.Trimesh(vertices, faces, process=False).export(path, file_type="glb")
+        return
+    split_vertices, split_faces, uv, _ = split_for_export(vertices, faces, uvmap)
+    image = Image.open(uvmap.texture).convert("RGB") if uvmap.texture is not None else None
+    material = trimesh.visual.material.PBRMaterial(baseColorTexture=image, baseColorFactor=[255, 255, 255, 255],
+                                                   metallicFactor=0.0, roughnessFactor=0.9, doubleSided=True, name="garment")
+    mesh = trimesh.Trimesh(split_vertices, split_faces, process=False,
+                           visual=trimesh.visual.TextureVisuals(uv=uv, material=material))
+    mesh.export(path, file_type="glb")
+
+
+def _resize_mask(mask: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    return cv2.resize(mask.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST).astype(bool)
+
+
+def export(state: RetargetState, bundle: GarmentBundle, cfg: ExportConfig, out: Path, texture: Path | None = None) -> Exported:
+    """Write ``state``'s export folder at ``out`` (replacing an earlier export there atomically)."""
+    check_output_folder(out)
+    texture_image, uvmap = load_texture(texture, bundle)
+    camera = state.photo_camera()
+    size = drawn_size(state.image_size)
+    rgb, garment = render_in_photo(state.vertices, bundle, camera, size, texture_image)
+    clothing, person = _resize_mask(state.clothing_mask, size), _resize_mask(state.person_mask, size)
+    measures = masks_measures(garment, clothing, person)
+    summary = {"garment": bundle.name, "image_size": {"width": state.image_size[0], "height": state.image_size[1]},
+               "measures": {**state.measures, "silhouette": measures}, "camera": camera.as_json(),
+               "texture": str(uvmap.texture) if uvmap is not None and uvmap.texture is not None else None}
+
+    def build(staging: Path) -> None:
+        state.save(staging)
+        mesh_vertices = camera.to_mesh_frame(state.vertices)
+        if uvmap is not None:
+            write_textured_obj(staging / "garment.obj", mesh_vertices, bundle.faces, uvmap)
+        else:
+            trimesh.Trimesh(mesh_vertices, bundle.faces, process=False).export(staging / "garment.obj", file_type="obj")
+        _write_glb(staging / "garment.glb", mesh_vertices, bundle.faces, uvmap)
+        (staging / "camera.json").write_text(json.dumps(camera.as_json(), indent=1) + "\n")
+        full = cv2.resize(garment.astype(np.uint8) * 255, state.image_size, interpolation=cv2.INTER_LINEAR) > 127
+        cv2.imwrite(str(staging / "mask.png"), full.astype(np.uint8) * 255)
+        cv2.imwrite(str(staging / "overlay.png"), cv2.cvtColor(overlay(state.image, rgb, garment, cfg.overlay_alpha), cv2.COLOR_RGB2BGR))
+        strip = view_strip(state.vertices, bundle, float(state.camera[0]), list(cfg.views), cfg.view_size, texture_image)
+        cv2.imwrite(str(staging / "views.png"), cv2.cvtColor(strip, cv2.COLOR_RGB2BGR))
+        cv2.imwrite(str(staging / "diagnostic.png"), diagnostic_image(state, bundle))
+        (staging / RESULT_FILE).write_text(json.dumps(summary, indent=1) + "\n")
+
+    folder = write_folder_atomic(Path(out), build)
+    return Exported(folder, sorted(folder.iterdir()), summary)

@@ -1,0 +1,174 @@
+"""Online refinement of CRNet's heads on one photo (paper Sec. 3.4, supplementary Algorithm 1).
+
+The shared feature of the photo's input ``s`` is computed once; copies of the camera and
+deformation heads are then fine-tuned on the photo's self-supervised losses in three phases
+(``RefineConfig``). Since the deformation head ends in the garment's linear ΔM basis, refinement
+moves within the deformations seen in training; a rigidity term keeps edge lengths near the
+feed-forward prediction's. The refined heads are returned, so a video can warm-start the next frame.
+"""
+
+import copy
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from torch import nn
+
+from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.garment.cutting import undirected_edges
+from garmentkit.model.config import LossConfig
+from garmentkit.model.crnet import CRNet
+from garmentkit.model.photo_losses import PhotoLosses, PhotoTargets
+from garmentkit.retarget.config import RefineConfig
+
+#: Normalised crop units to % of the crop side (the side spans 2 units).
+PERCENT_OF_CROP = 50.0
+
+
+@dataclass
+class Heads:
+    """The two heads being refined (copies; the model is left as it is)."""
+
+    deformation: nn.Module
+    camera: nn.Module
+
+    @classmethod
+    def of(cls, model: CRNet) -> "Heads":
+        return cls(copy.deepcopy(model.deformation_head), copy.deepcopy(model.camera_head))
+
+    def copy(self) -> "Heads":
+        return Heads(copy.deepcopy(self.deformation), copy.deepcopy(self.camera))
+
+    def __call__(self, features: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(1, M, 3) ΔM and (1, 6) camera of the feature (1, F)."""
+        return self.deformation(features)[0], self.camera(features)[0]
+
+
+@dataclass
+class Refinement:
+    """One photo's result: ΔM (M, 3) and camera (6,), the measures before and after refinement
+    (``Lc_pct``, ``Ld_pct``: % of the crop side; ``edge_change_pct``: mean relative change of the
+    edge lengths from the template), the iterations of each phase, seconds, and the refined heads."""
+
+    delta: torch.Tensor
+    camera: torch.Tensor
+    before: dict[str, float]
+    after: dict[str, float]
+    iterations: list[int]
+    seconds: float
+    heads: Heads
+
+
+@contextmanager
+def one_thread() -> Iterator[None]:
+    """Run torch on one thread: refinement is many small operations, for which one thread is
+    faster than two and does not stall when the other core is busy (12 ms against 60+ ms an
+    iteration measured on the 2-core machine under load)."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
+
+
+class Refiner:
+    """Refines a trained CRNet's prediction for single photos of ``bundle``'s garment."""
+
+    def __init__(self, model: CRNet, bundle: GarmentBundle, loss_cfg: LossConfig, cfg: RefineConfig) -> None:
+        self.model, self.cfg = model.eval(), cfg
+        self.losses = PhotoLosses(bundle, loss_cfg)
+        edges, _ = undirected_edges(bundle.faces)
+        self.edges = torch.from_numpy(edges.astype(np.int64))
+        self.template_lengths = self._lengths(self.losses.template[None])
+
+    def _lengths(self, vertices: torch.Tensor) -> torch.Tensor:
+        return (vertices[:, self.edges[:, 0]] - vertices[:, self.edges[:, 1]]).norm(dim=-1).clamp(min=1e-9)
+
+    def measure(self, delta: torch.Tensor, camera: torch.Tensor, targets: PhotoTargets) -> dict[str, float]:
+        """L_c and L_d (% of the crop side) and the edge-length change from the template (%)."""
+        with torch.no_grad():
+            lengths = self._lengths(self.losses.template + delta)
+            return {"Lc_pct": PERCENT_OF_CROP * float(self.losses.contact(delta, camera, targets)["loss"]),
+                    "Ld_pct": PERCENT_OF_CROP * float(self.losses.silhouette(delta, camera, targets)["loss"]),
+                    "edge_change_pct": 100.0 * float((lengths / self.template_lengths - 1).abs().mean())}
+
+    def run(self, batch: dict[str, torch.Tensor], start: Heads | None = None) -> Refinement:
+        """Refine for one photo (``photo.as_batch(photo_arrays(...))``); ``start``: heads to begin
+        from (a previous frame's), else the model's."""
+        with one_thread():
+            return self._run(batch, start)
+
+    def _run(self, batch: dict[str, torch.Tensor], start: Heads | None) -> Refinement:
+        began = time.perf_counter()
+        with torch.no_grad():
+            features = self.model.features(batch["inputs"])
+        heads = (start or Heads.of(self.model)).copy()
+        targets = PhotoTargets.of(batch)
+        with torch.no_grad():
+            delta, camera = heads(features)
+        before = self.measure(delta, camera, targets)
+        reference = self._lengths(self.losses.template + delta).detach()
+        cfg, deadline = self.cfg, began + self.cfg.time_budget_s
+        scale_c, scale_d = cfg.phase3_lr_scale
+        phases = [([(heads.camera, cfg.lr_camera)], 1.0, 0.0),
+                  ([(heads.deformation, cfg.lr_deformation)], 1.0, 0.0),
+                  ([(heads.camera, cfg.lr_camera * scale_c), (heads.deformation, cfg.lr_deformation * scale_d)],
+                   cfg.phase3_contact_weight, cfg.silhouette_weight)]
+        iterations = []
+        for (groups, contact_weight, silhouette_weight), cap in zip(phases, cfg.iterations):
+            iterations.append(self._phase(heads, features, targets, reference, groups, contact_weight, silhouette_weight,
+                                          cap, deadline) if cfg.enabled else 0)
+        with torch.no_grad():
+            delta, camera = heads(features)
+        return Refinement(delta[0], camera[0], before, self.measure(delta, camera, targets), iterations,
+                          time.perf_counter() - began, heads)
+
+    def _objective(self, heads: Heads, features: torch.Tensor, targets: PhotoTargets, reference: torch.Tensor,
+                   contact_weight: float, silhouette_weight: float) -> torch.Tensor:
+        delta, camera = heads(features)
+        loss = contact_weight * self.losses.contact(delta, camera, targets)["loss"]
+        if silhouette_weight:
+            loss = loss + silhouette_weight * self.losses.silhouette(delta, camera, targets)["loss"]
+        if self.cfg.rigidity_weight:
+            change = self._lengths(self.losses.template + delta) / reference - 1
+            loss = loss + self.cfg.rigidity_weight * change.square().mean()
+        return loss
+
+    def _phase(self, heads: Heads, features, targets, reference, groups, contact_weight, silhouette_weight,
+               cap: int, deadline: float) -> int:
+        """Run one phase; the heads keep their best state. Returns the iterations made."""
+        modules = [module for module, _ in groups]
+        optimizer = torch.optim.Adam([{"params": [p for p in m.parameters() if p.requires_grad], "lr": lr} for m, lr in groups],
+                                     foreach=True)
+        history: list[float] = []
+        best, best_state = float("inf"), None
+        for step in range(cap):
+            if time.perf_counter() > deadline:
+                break
+            loss = self._objective(heads, features, targets, reference, contact_weight, silhouette_weight)
+            value = float(loss.detach())
+            if value < best:
+                best, best_state = value, [{k: v.detach().clone() for k, v in m.named_parameters()} for m in modules]
+            history.append(value)
+            if not loss.requires_grad:  # nothing to fit (no visible contact region, no silhouette term)
+                break
+            if len(history) > self.cfg.patience:
+                old = history[-1 - self.cfg.patience]
+                if abs(old - value) <= self.cfg.tolerance * max(abs(old), 1e-12):
+                    break
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+        else:
+            step = cap
+        final = float(self._objective(heads, features, targets, reference, contact_weight, silhouette_weight).detach())
+        if best_state is not None and final > best:
+            with torch.no_grad():
+                for module, state in zip(modules, best_state):
+                    for name, value in module.named_parameters():
+                        value.copy_(state[name])
+        return step

@@ -1,0 +1,119 @@
+"""Photo in, fitted garment out: detect -> CRNet -> refine, for one garment and its checkpoint.
+
+``Retargeter`` loads the garment, its checkpoint, the front end and the refiner once, so many
+photos or video frames reuse them; ``garmentkit.retarget`` (the Python API) and the CLI call it.
+"""
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import OmegaConf
+
+from garmentkit.components import build_frontend, load_garment
+from garmentkit.errors import InputError
+from garmentkit.frontend.detect import DetectionResult
+from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.model.config import LossConfig
+from garmentkit.model.photo_losses import PhotoTargets
+from garmentkit.photo import as_batch, photo_arrays
+from garmentkit.retarget.config import RefineConfig
+from garmentkit.retarget.photo_camera import PhotoCamera
+from garmentkit.retarget.refine import Heads, Refiner
+from garmentkit.retarget.result import RetargetState
+from garmentkit.train.checkpoint import find_checkpoint, load_checkpoint
+
+
+@dataclass
+class Retargeted:
+    """One photo's result. ``vertices`` (M, 3) is the fitted garment in the canonical frame (template
+    + ΔM), ``camera`` (6,) CRNet's camera on the detection crop, ``photo_camera`` the same in photo
+    pixels; ``feed_forward`` holds CRNet's own ``vertices`` and ``camera``; ``before``/``after`` the
+    measures of ``Refiner.measure`` (equal without refinement); ``seconds`` per step."""
+
+    bundle: GarmentBundle
+    image: np.ndarray
+    detection: DetectionResult
+    vertices: np.ndarray
+    camera: np.ndarray
+    photo_camera: PhotoCamera
+    feed_forward: dict[str, np.ndarray]
+    before: dict[str, float]
+    after: dict[str, float]
+    iterations: list[int]
+    refined: bool
+    seconds: dict[str, float] = field(default_factory=dict)
+    heads: Heads | None = None
+
+    def state(self) -> RetargetState:
+        """What export needs of this result (no network)."""
+        d = self.detection
+        measures = {"before": self.before, "after": self.after, "iterations": self.iterations, "refined": self.refined,
+                    "seconds": self.seconds, "detection": d.summary()}
+        return RetargetState(garment=self.bundle.name, image=self.image, vertices=self.vertices, camera=self.camera,
+                             feed_forward_vertices=self.feed_forward["vertices"], feed_forward_camera=self.feed_forward["camera"],
+                             crop=d.crop, keypoints=d.keypoints, visibility=d.visibility, person_mask=d.person_mask,
+                             clothing_mask=d.clothing_mask, measures=measures)
+
+
+class Retargeter:
+    """The garment ``cfg.garment`` with its checkpoint (registered or shipped), ready for photos."""
+
+    def __init__(self, cfg, checkpoint: Path | None = None) -> None:
+        self.cfg = cfg
+        self.bundle = load_garment(cfg.garment)
+        folder = checkpoint or find_checkpoint(self.bundle)
+        if folder is None:
+            raise InputError(f"garment '{self.bundle.name}' has no trained checkpoint; make one with "
+                             f"`garmentkit pipeline garment={self.bundle.name}`")
+        self.model, self.meta = load_checkpoint(Path(folder), self.bundle)
+        self.checkpoint = Path(folder)
+        self.resolution = int(self.meta.model["resolution"])
+        loss_cfg = LossConfig(**OmegaConf.to_container(cfg.loss, resolve=True))
+        self.refine_cfg = RefineConfig(**OmegaConf.to_container(cfg.refine, resolve=True))
+        self.refiner = Refiner(self.model, self.bundle, loss_cfg, self.refine_cfg)
+        self.frontend = build_frontend(cfg)
+        self.template = self.bundle.vertices.astype(np.float32)
+
+    def detect(self, image: np.ndarray, mask: np.ndarray | None = None, person: int | None = None,
+               box: Sequence[float] | None = None) -> DetectionResult:
+        """The front end on ``image`` with the garment's segmentation classes."""
+        return self.frontend.run(image, self.bundle.spec.segmentation_classes, mask=mask, person=person, box=box)
+
+    @torch.no_grad()
+    def _feed_forward(self, batch: dict[str, torch.Tensor]) -> tuple[np.ndarray, np.ndarray]:
+        out = self.model(batch["inputs"])
+        return out.delta[0].numpy(), out.camera[0].numpy()
+
+    def run(self, image: np.ndarray, mask: np.ndarray | None = None, person: int | None = None,
+            box: Sequence[float] | None = None, refine: bool = True, start: Heads | None = None) -> Retargeted:
+        """Retarget the garment onto the person in ``image`` (H, W, 3) uint8 RGB; ``start``: heads
+        to warm-start the refinement from (the previous video frame's)."""
+        seconds = {}
+        tick = time.perf_counter()
+        detection = self.detect(image, mask, person, box)
+        seconds["detect"] = time.perf_counter() - tick
+        tick = time.perf_counter()
+        batch = as_batch(photo_arrays(detection, self.resolution))
+        delta, camera = self._feed_forward(batch)
+        seconds["crnet"] = time.perf_counter() - tick
+        refinement = None
+        if refine and self.refine_cfg.enabled:
+            refinement = self.refiner.run(batch, start)
+            seconds["refine"] = refinement.seconds
+            final_delta, final_camera = refinement.delta.numpy(), refinement.camera.numpy()
+            before, after, iterations = refinement.before, refinement.after, refinement.iterations
+        else:
+            final_delta, final_camera = delta, camera
+            before = after = self.refiner.measure(torch.from_numpy(delta)[None], torch.from_numpy(camera)[None], PhotoTargets.of(batch))
+            iterations = [0, 0, 0]
+        vertices = self.template + final_delta
+        return Retargeted(
+            bundle=self.bundle, image=image, detection=detection, vertices=vertices, camera=final_camera,
+            photo_camera=PhotoCamera.of(final_camera, detection.crop, detection.image_size),
+            feed_forward={"vertices": self.template + delta, "camera": camera}, before=before, after=after,
+            iterations=iterations, refined=refinement is not None, seconds=seconds,
+            heads=refinement.heads if refinement is not None else None)
