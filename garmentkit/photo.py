@@ -4,6 +4,7 @@ Training on real photos, the real-photo evaluation and ``retarget`` all turn a
 ``frontend.DetectionResult`` into these arrays here, so the three cannot drift apart.
 """
 
+import cv2
 import numpy as np
 import torch
 
@@ -30,6 +31,17 @@ def photo_arrays(result: DetectionResult, resolution: int) -> dict[str, np.ndarr
         "boundary": boundary,
         "boundary_valid": valid,
     }
+
+
+def outside_distance(result: DetectionResult) -> np.ndarray:
+    """(R, R) float32 distance of each crop pixel to the person mask (0 inside), in normalised crop
+    units: what refinement pulls garment points that fall outside the person back in with."""
+    mask = result.body2d.person_mask
+    if mask is None:
+        return np.zeros((result.body2d.size, result.body2d.size), np.float32)
+    outside = np.ascontiguousarray(~mask, dtype=np.uint8)
+    distance = cv2.distanceTransform(outside, cv2.DIST_L2, 3) if mask.any() else np.zeros(mask.shape, np.float32)
+    return (distance * (2.0 / mask.shape[0])).astype(np.float32)
 
 
 def as_batch(arrays: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:

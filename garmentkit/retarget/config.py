@@ -1,4 +1,4 @@
-"""Typed config of ``retarget``: the online refinement (``refine``) and the export (``export``)."""
+"""Typed config of ``retarget``: the online refinement (``refine``), the export (``export``) and video clips (``video``)."""
 
 from dataclasses import dataclass
 
@@ -14,7 +14,11 @@ class RefineConfig:
     their learning rates (the paper's 0.01 and 0.1). A phase ends when the loss changed by less than
     ``tolerance`` (relative) over ``patience`` iterations, or at its iteration cap; all phases
     together stop at ``time_budget_s``. ``rigidity_weight`` keeps each edge's length near the
-    feed-forward prediction's (squared relative change), so the garment cannot collapse or blow up.
+    feed-forward prediction's (squared relative change), so the garment cannot collapse or blow up;
+    ``scale_prior_weight`` keeps the camera scale near the feed-forward one (squared log ratio), for
+    photos where few contact regions are seen (an upper body: neck and shoulders only);
+    ``containment_weight`` pulls garment vertices seen outside the person mask back in (their mean
+    distance to it).
     """
 
     enabled: bool = True
@@ -25,6 +29,8 @@ class RefineConfig:
     phase3_contact_weight: float = 0.5
     silhouette_weight: float = 1.0
     rigidity_weight: float = 1.0
+    scale_prior_weight: float = 2.0
+    containment_weight: float = 5.0
     tolerance: float = 1e-3
     patience: int = 5
     time_budget_s: float = 1.5
@@ -35,7 +41,8 @@ class RefineConfig:
         require(0 < self.lr_camera <= 1 and 0 < self.lr_deformation <= 1, "refine.lr_camera", "learning rates must be in (0, 1]")
         require(len(self.phase3_lr_scale) == 2 and all(0 <= v <= 1 for v in self.phase3_lr_scale), "refine.phase3_lr_scale",
                 "must be two factors in [0, 1] (camera, deformation)")
-        for name in ("phase3_contact_weight", "silhouette_weight", "rigidity_weight"):
+        for name in ("phase3_contact_weight", "silhouette_weight", "rigidity_weight", "scale_prior_weight",
+                     "containment_weight"):
             require(getattr(self, name) >= 0, f"refine.{name}", "must be >= 0")
         require(0 <= self.tolerance < 1, "refine.tolerance", "must be in [0, 1)")
         require(self.patience >= 1, "refine.patience", "must be at least 1")
@@ -55,3 +62,18 @@ class ExportConfig:
         require(64 <= self.view_size <= 2048, "export.view_size", "must be in 64..2048 pixels")
         require(0 < self.overlay_alpha <= 1, "export.overlay_alpha", "must be in (0, 1]")
 
+
+@dataclass
+class VideoConfig:
+    """``retarget CLIP.mp4``: which frames are retargeted (each warm-started from the previous one's
+    refined heads) and the size of the overlay video. The defaults keep a clip to about a minute
+    on a 2-core CPU (~1.3 s a frame with refinement)."""
+
+    every: int = 1  # retarget every N-th frame of the clip; the overlay video plays at the clip's fps / N
+    max_frames: int = 30  # stop after this many frames (after the stride); 0: the whole clip
+    overlay_side: int = 640  # longest side of overlay.mp4, pixels (the clip's own size if smaller)
+
+    def __post_init__(self) -> None:
+        require(1 <= self.every <= 10_000, "video.every", "must be in 1..10000")
+        require(self.max_frames >= 0, "video.max_frames", "must be >= 0 (0: the whole clip)")
+        require(64 <= self.overlay_side <= 4096, "video.overlay_side", "must be in 64..4096 pixels")

@@ -94,9 +94,11 @@ def export(state: RetargetState, bundle: GarmentBundle, cfg: ExportConfig, out: 
     size = drawn_size(state.image_size)
     rgb, garment = render_in_photo(state.vertices, bundle, camera, size, texture_image)
     clothing, person = _resize_mask(state.clothing_mask, size), _resize_mask(state.person_mask, size)
-    measures = masks_measures(garment, clothing, person)
+    _, feed_forward = render_in_photo(state.feed_forward_vertices, bundle, state.photo_camera(feed_forward=True), size)
     summary = {"garment": bundle.name, "image_size": {"width": state.image_size[0], "height": state.image_size[1]},
-               "measures": {**state.measures, "silhouette": measures}, "camera": camera.as_json(),
+               "measures": {**state.measures, "silhouette": masks_measures(garment, clothing, person),
+                            "silhouette_feed_forward": masks_measures(feed_forward, clothing, person)},
+               "camera": camera.as_json(),
                "texture": str(uvmap.texture) if uvmap is not None and uvmap.texture is not None else None}
 
     def build(staging: Path) -> None:

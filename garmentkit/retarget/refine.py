@@ -15,8 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
+import torch.nn.functional as F
 from torch import nn
 
+from garmentkit.camera import Camera, project
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.garment.cutting import undirected_edges
 from garmentkit.model.config import LossConfig
@@ -75,6 +77,15 @@ def one_thread() -> Iterator[None]:
         torch.set_num_threads(threads)
 
 
+def _warm_up_optimizer() -> None:
+    """Take one Adam step on a dummy tensor: torch imports its optimizer machinery (about a
+    second, sympy among it) on first use, which belongs to loading, not to a photo's time budget."""
+    weight = torch.zeros(1, requires_grad=True)
+    optimizer = torch.optim.Adam([weight], foreach=True)
+    weight.square().sum().backward()
+    optimizer.step()
+
+
 class Refiner:
     """Refines a trained CRNet's prediction for single photos of ``bundle``'s garment."""
 
@@ -84,6 +95,7 @@ class Refiner:
         edges, _ = undirected_edges(bundle.faces)
         self.edges = torch.from_numpy(edges.astype(np.int64))
         self.template_lengths = self._lengths(self.losses.template[None])
+        _warm_up_optimizer()
 
     def _lengths(self, vertices: torch.Tensor) -> torch.Tensor:
         return (vertices[:, self.edges[:, 0]] - vertices[:, self.edges[:, 1]]).norm(dim=-1).clamp(min=1e-9)
@@ -112,6 +124,8 @@ class Refiner:
             delta, camera = heads(features)
         before = self.measure(delta, camera, targets)
         reference = self._lengths(self.losses.template + delta).detach()
+        self.start_scale = camera[:, 5].detach()
+        self.outside = batch.get("outside")
         cfg, deadline = self.cfg, began + self.cfg.time_budget_s
         scale_c, scale_d = cfg.phase3_lr_scale
         phases = [([(heads.camera, cfg.lr_camera)], 1.0, 0.0),
@@ -127,10 +141,20 @@ class Refiner:
         return Refinement(delta[0], camera[0], before, self.measure(delta, camera, targets), iterations,
                           time.perf_counter() - began, heads)
 
+    def _outside(self, delta: torch.Tensor, camera: torch.Tensor, outside: torch.Tensor) -> torch.Tensor:
+        """Mean distance (normalised crop units) of the garment's projected vertices outside the person mask."""
+        uv = project(self.losses.template + delta, Camera.from_vector(camera))
+        values = F.grid_sample(outside[:, None], uv[:, :, None], mode="bilinear", padding_mode="border", align_corners=False)
+        return values.mean()
+
     def _objective(self, heads: Heads, features: torch.Tensor, targets: PhotoTargets, reference: torch.Tensor,
                    contact_weight: float, silhouette_weight: float) -> torch.Tensor:
         delta, camera = heads(features)
         loss = contact_weight * self.losses.contact(delta, camera, targets)["loss"]
+        if self.cfg.containment_weight and self.outside is not None:
+            loss = loss + self.cfg.containment_weight * self._outside(delta, camera, self.outside)
+        if self.cfg.scale_prior_weight:
+            loss = loss + self.cfg.scale_prior_weight * (camera[:, 5] / self.start_scale).log().square().mean()
         if silhouette_weight:
             loss = loss + silhouette_weight * self.losses.silhouette(delta, camera, targets)["loss"]
         if self.cfg.rigidity_weight:

@@ -19,7 +19,7 @@ from garmentkit.frontend.detect import DetectionResult
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.model.config import LossConfig
 from garmentkit.model.photo_losses import PhotoTargets
-from garmentkit.photo import as_batch, photo_arrays
+from garmentkit.photo import as_batch, outside_distance, photo_arrays
 from garmentkit.retarget.config import RefineConfig
 from garmentkit.retarget.photo_camera import PhotoCamera
 from garmentkit.retarget.refine import Heads, Refiner
@@ -97,7 +97,7 @@ class Retargeter:
         detection = self.detect(image, mask, person, box)
         seconds["detect"] = time.perf_counter() - tick
         tick = time.perf_counter()
-        batch = as_batch(photo_arrays(detection, self.resolution))
+        batch = as_batch({**photo_arrays(detection, self.resolution), "outside": outside_distance(detection)})
         delta, camera = self._feed_forward(batch)
         seconds["crnet"] = time.perf_counter() - tick
         refinement = None

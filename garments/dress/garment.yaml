@@ -29,5 +29,5 @@ source:
     subdivisions: 1
   ease_m: 0.006
   contact_threshold_m: 0.012
-checkpoint: null
+checkpoint: checkpoint
 format_version: 1
