@@ -43,16 +43,31 @@ def _shade(hits: Hits, forward: np.ndarray, vertices: np.ndarray, bundle: Garmen
     return (base * brightness[:, None] * 255).clip(0, 255).astype(np.uint8)
 
 
+def _window(vertices: np.ndarray, camera: PhotoCamera, size: tuple[int, int]) -> tuple[int, int, int, int]:
+    """The pixel box (x0, y0, x1, y1) of a ``size`` rendering that the garment can cover."""
+    width, height = size
+    pixels = camera.project(vertices) * (width / camera.image_size[0], height / camera.image_size[1])
+    x0, y0 = np.floor(pixels.min(axis=0)).astype(int) - 2
+    x1, y1 = np.ceil(pixels.max(axis=0)).astype(int) + 2
+    return max(0, x0), max(0, y0), max(max(0, x0), min(width, x1)), max(max(0, y0), min(height, y1))
+
+
 def render_in_photo(vertices: np.ndarray, bundle: GarmentBundle, camera: PhotoCamera, size: tuple[int, int],
                     texture: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The garment seen by the photo's camera at ``size`` (width, height): RGB (H, W, 3) uint8 and
-    its mask (H, W) bool. ``texture`` (BGR) colours it through the bundle's UVs."""
+    its mask (H, W) bool. ``texture`` (BGR) colours it through the bundle's UVs. Rays are cast only
+    in the box the garment projects to."""
     width, height = size
-    origins, forward = camera.rays(width, height)
+    x0, y0, x1, y1 = _window(vertices, camera, size)
+    rgb, mask = np.zeros((height, width, 3), np.uint8), np.zeros((height, width), bool)
+    if x1 <= x0 or y1 <= y0:
+        return rgb, mask
+    origins, forward = camera.rays(width, height, (x0, y0, x1, y1))
     hits = Scene([Mesh(vertices, bundle.faces)]).cast(origins, forward)
-    rgb = _shade(hits, forward, vertices, bundle, texture, camera.focal * width / camera.image_size[0])
-    mask = (hits.mesh_id == 0).reshape(height, width)
-    return rgb.reshape(height, width, 3), mask
+    shaded = _shade(hits, forward, vertices, bundle, texture, camera.focal * width / camera.image_size[0])
+    rgb[y0:y1, x0:x1] = shaded.reshape(y1 - y0, x1 - x0, 3)
+    mask[y0:y1, x0:x1] = (hits.mesh_id == 0).reshape(y1 - y0, x1 - x0)
+    return rgb, mask
 
 
 def overlay(photo: np.ndarray, garment: np.ndarray, mask: np.ndarray, alpha: float) -> np.ndarray:

@@ -48,16 +48,19 @@ class PhotoCamera:
         """Canonical points (N, 3) in the exported mesh frame (OpenGL axes of the photo camera, metres)."""
         return np.asarray(points, np.float64) @ (TO_OPENGL @ self.rotation).T
 
-    def rays(self, width: int, height: int, distance: float = 10.0) -> tuple[np.ndarray, np.ndarray]:
-        """Ray origins (height * width, 3), row-major from the top-left pixel, through the pixel
-        centres of a ``width`` x ``height`` rendering of the photo (scaled from its size), and the
-        view direction (3,), in the canonical frame."""
+    def rays(self, width: int, height: int, window: tuple[int, int, int, int] | None = None,
+             distance: float = 10.0) -> tuple[np.ndarray, np.ndarray]:
+        """Ray origins, row-major from the top-left pixel, through the pixel centres of a ``width`` x
+        ``height`` rendering of the photo (scaled from its size), or only of its pixel ``window``
+        (x0, y0, x1, y1; exclusive ends), and the view direction (3,), in the canonical frame."""
+        x0, y0, x1, y1 = window or (0, 0, width, height)
         sx, sy = width / self.image_size[0], height / self.image_size[1]
-        u = ((np.arange(width) + 0.5) / sx - self.principal[0]) / self.focal
-        v = ((np.arange(height) + 0.5) / sy - self.principal[1]) / self.focal
-        gx, gy = np.meshgrid(u, v)
-        points = np.stack([gx.ravel(), gy.ravel(), np.full(gx.size, -distance)], axis=1)
-        return (points @ self.rotation).astype(np.float32), self.rotation[2].astype(np.float32)
+        u = ((np.arange(x0, x1) + 0.5) / sx - self.principal[0]) / self.focal
+        v = ((np.arange(y0, y1) + 0.5) / sy - self.principal[1]) / self.focal
+        gx, gy = np.meshgrid(u.astype(np.float32), v.astype(np.float32))
+        rotation = self.rotation.astype(np.float32)
+        origins = gx.reshape(-1, 1) * rotation[0] + gy.reshape(-1, 1) * rotation[1] - distance * rotation[2]
+        return origins.astype(np.float32), rotation[2]
 
     def as_json(self) -> dict:
         """The camera for other tools: intrinsics of the photo's pixels and the mesh frame."""
