@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from garmentkit.config_checks import require, require_spec, values_field
 from garmentkit.evaluate.config import EvaluateConfig
 from garmentkit.model.config import LossConfig, ModelConfig
-from garmentkit.retarget.config import ExportConfig, RefineConfig
+from garmentkit.retarget.config import ExportConfig, RefineConfig, VideoConfig
 from garmentkit.train.config import TrainConfig
 
 
@@ -246,3 +246,4 @@ class GarmentkitConfig:
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
     refine: RefineConfig = field(default_factory=RefineConfig)
     export: ExportConfig = field(default_factory=ExportConfig)
+    video: VideoConfig = field(default_factory=VideoConfig)

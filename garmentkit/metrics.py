@@ -33,3 +33,21 @@ def camera_errors(predicted: torch.Tensor, true: torch.Tensor) -> dict[str, torc
         "translation": (predicted[:, 3:5] - true[:, 3:5]).norm(dim=1),
         "scale_rel": (predicted[:, 5] / true[:, 5] - 1).abs(),
     }
+
+
+def temporal_stability(sequence: torch.Tensor, min_motion: float = 1e-6) -> torch.Tensor:
+    """(T - 2,) the paper's temporal stability (Eq. 9) of each interior frame t of a garment
+    sequence (T, M, 3): over vertices i, (‖M_i^{t+1} − M_i^t‖ + ‖M_i^t − M_i^{t−1}‖) / ‖M_i^{t+1} − M_i^{t−1}‖.
+
+    The paper prints a sum over vertices yet calls 1 its lower bound, which only a mean has; this is
+    the mean over vertices (1: every vertex moves on a straight line, higher: it jitters). Vertices
+    that moved less than ``min_motion`` (metres) between t − 1 and t + 1 are left out (the ratio is
+    0/0 there, and a vertex that went and came back exactly is a blind spot); a frame where all
+    are left out is NaN.
+    """
+    forward = (sequence[2:] - sequence[1:-1]).norm(dim=-1)
+    backward = (sequence[1:-1] - sequence[:-2]).norm(dim=-1)
+    across = (sequence[2:] - sequence[:-2]).norm(dim=-1)
+    moved = across >= min_motion
+    ratio = torch.where(moved, (forward + backward) / across.clamp(min=min_motion), torch.zeros_like(across))
+    return ratio.sum(dim=1) / moved.sum(dim=1)

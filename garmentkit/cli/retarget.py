@@ -26,8 +26,20 @@ def _ms(seconds: float) -> str:
     return f"{seconds * 1000:.0f} ms"
 
 
+def _settings(overrides: list[str], person: int | None, box: str | None, stem: str, out: Path | None):
+    """The config, the ``--box`` as numbers (refused with ``--person``) and the output folder."""
+    from garmentkit.cli.detect import _parse_box
+
+    cfg = load_config(overrides)
+    user_box = _parse_box(box) if box is not None else None
+    if person is not None and user_box is not None:
+        raise InputError("use either --person or --box, not both")
+    return cfg, user_box, out or Path(cfg.output_dir) / "retarget" / f"{stem}-{cfg.garment}"
+
+
 def retarget(
-    image: str = typer.Argument(None, help="Photo of a person [default: the embedded public-domain astronaut portrait]."),
+    image: str = typer.Argument(None, help="Photo of a person, or a video clip (.mp4, .avi, .mov, .mkv, .webm) "
+                                           "[default: the embedded public-domain astronaut portrait]."),
     overrides: list[str] = typer.Argument(None, help=OVERRIDES_HELP),
     out: Path = typer.Option(None, "--out", help="Output folder [default: <output_dir>/retarget/<photo>-<garment>]."),
     person: int = typer.Option(None, "--person", help="Which person in a group photo (0 = largest)."),
@@ -41,21 +53,22 @@ def retarget(
     camera, silhouette mask, overlay, other views and diagnostics into one folder.
 
     Examples: `garmentkit retarget` (the embedded photo), `garmentkit retarget me.jpg garment=longsleeve --texture denim.png`.
+
+    A video clip is retargeted frame by frame, each frame's refinement warm-started from the previous
+    one's (`video.every`, `video.max_frames`): overlay.mp4, frames/NNNNN.obj, cameras.json, video.json.
     """
     from tqdm import tqdm
 
-    from garmentkit.cli.detect import _parse_box
     from garmentkit.frontend.image_io import load_image, load_mask
     from garmentkit.retarget.config import ExportConfig
     from garmentkit.retarget.export import check_output_folder, export
     from garmentkit.retarget.retargeter import Retargeter
+    from garmentkit.retarget.video import is_video
 
     photo, overrides = _split_image(image, list(overrides or []))
-    cfg = load_config(overrides)
-    user_box = _parse_box(box) if box is not None else None
-    if person is not None and user_box is not None:
-        raise InputError("use either --person or --box, not both")
-    folder = out or Path(cfg.output_dir) / "retarget" / f"{photo.stem}-{cfg.garment}"
+    if is_video(photo):
+        return _retarget_video(photo, overrides, out, person, box, mask, texture, no_refine, checkpoint)
+    cfg, user_box, folder = _settings(overrides, person, box, photo.stem, out)
     check_output_folder(folder)
     tick = time.perf_counter()
     retargeter = Retargeter(cfg, checkpoint)
@@ -81,6 +94,53 @@ def retarget(
     sil = done.summary["measures"]["silhouette"]
     typer.echo(f"silhouette   IoU {sil['silhouette_iou']:.2f} with the clothing mask, {100 * sil['inside_person']:.0f} % inside the person")
     typer.echo(f"wrote        {folder} (overlay.png, garment.obj, garment.glb, camera.json, mask.png, views.png, diagnostic.png, result.json)")
+
+
+def _retarget_video(clip_path: Path, overrides: list[str], out: Path | None, person: int | None, box: str | None,
+                    mask: Path | None, texture: Path | None, no_refine: bool, checkpoint: Path | None) -> None:
+    """``retarget CLIP``: every frame through ``retarget.video.retarget_video``, with a progress bar and a summary."""
+    from tqdm import tqdm
+
+    from garmentkit.retarget.config import VideoConfig
+    from garmentkit.retarget.export import load_texture
+    from garmentkit.retarget.retargeter import Retargeter
+    from garmentkit.retarget.video import Clip, VideoOptions, check_video_folder, retarget_video
+
+    if mask is not None:
+        raise InputError("--mask is for photos; in a video the clothing is segmented in every frame")
+    cfg, user_box, folder = _settings(overrides, person, box, clip_path.stem, out)
+    check_video_folder(folder)
+    clip = Clip.open(clip_path)
+    video_cfg = VideoConfig(**cfg.video)
+    tick = time.perf_counter()
+    retargeter = Retargeter(cfg, checkpoint)
+    loaded = time.perf_counter() - tick
+    texture_image, _ = load_texture(texture, retargeter.bundle)
+    options = VideoOptions(refine=not no_refine, person=person, box=user_box, texture=texture_image, alpha=cfg.export.overlay_alpha)
+    total = clip.planned(video_cfg.every, video_cfg.max_frames)
+    with tqdm(total=total, desc="retarget", unit="frame", leave=False, dynamic_ncols=True, disable=None) as bar:
+        done = retarget_video(retargeter, clip, video_cfg, folder, options, on_frame=lambda _: bar.update())
+    _echo_video_summary(done.summary, loaded)
+    typer.echo(f"wrote        {done.folder} (overlay.mp4, frames/*.obj, cameras.json, video.json)")
+
+
+def _echo_video_summary(summary: dict, loaded: float) -> None:
+    """The video result in a few lines: frames, speed, losses, temporal stability."""
+    s, stability = summary, summary["temporal_stability"]
+    mode = "refined, warm-started from the previous frame" if s["refined"] else "feed-forward, no refinement"
+    typer.echo(f"garment      {s['garment']} (checkpoint {s['checkpoint']})")
+    typer.echo(f"frames       {s['frames']} of the clip's {s['clip_frames']} (every {s['every']}, video.max_frames={s['max_frames']}): "
+               f"{s['retargeted']} retargeted, {len(s['skipped'])} without a person")
+    typer.echo(f"time         load {_ms(loaded)}, {s['frames_per_second']:.2f} frames/s ({mode})")
+    b, a = s["mean_losses"]["before"], s["mean_losses"]["after"]
+    typer.echo(f"L_c          {b['Lc_pct']:.2f} % -> {a['Lc_pct']:.2f} % of the crop; "
+               f"L_d {b['Ld_pct']:.2f} % -> {a['Ld_pct']:.2f} % (means over frames)")
+    typer.echo(f"stability    {_stability(stability['canonical'])} on the 3D garment (paper Eq. 9; 1 = smooth, paper 1.37 refined); "
+               f"{_stability(stability['camera'])} on the exported camera-frame meshes")
+
+
+def _stability(entry: dict) -> str:
+    return "n/a (needs 3 consecutive frames)" if entry["mean"] is None else f"{entry['mean']:.3f}"
 
 
 def export_result(

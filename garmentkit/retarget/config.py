@@ -23,6 +23,7 @@ class RefineConfig:
 
     enabled: bool = True
     iterations: list[int] = values_field(60, 60, 80)  # caps of phases 1, 2, 3
+    warm_iterations: list[int] = values_field(10, 10, 20)  # caps when warm-started (the next video frame)
     lr_camera: float = 2e-3  # Adam on the camera head
     lr_deformation: float = 1e-3  # Adam on the deformation head
     phase3_lr_scale: list[float] = values_field(0.01, 0.1)  # camera, deformation (paper)
@@ -36,8 +37,10 @@ class RefineConfig:
     time_budget_s: float = 1.5
 
     def __post_init__(self) -> None:
-        require(len(self.iterations) == 3 and all(0 <= n <= 10_000 for n in self.iterations), "refine.iterations",
-                "must be three iteration caps in 0..10000 (phases 1, 2, 3)")
+        for name in ("iterations", "warm_iterations"):
+            caps = getattr(self, name)
+            require(len(caps) == 3 and all(0 <= n <= 10_000 for n in caps), f"refine.{name}",
+                    "must be three iteration caps in 0..10000 (phases 1, 2, 3)")
         require(0 < self.lr_camera <= 1 and 0 < self.lr_deformation <= 1, "refine.lr_camera", "learning rates must be in (0, 1]")
         require(len(self.phase3_lr_scale) == 2 and all(0 <= v <= 1 for v in self.phase3_lr_scale), "refine.phase3_lr_scale",
                 "must be two factors in [0, 1] (camera, deformation)")
@@ -67,7 +70,7 @@ class ExportConfig:
 class VideoConfig:
     """``retarget CLIP.mp4``: which frames are retargeted (each warm-started from the previous one's
     refined heads) and the size of the overlay video. The defaults keep a clip to about a minute
-    on a 2-core CPU (~1.3 s a frame with refinement)."""
+    on a 2-core CPU (warm-started frames refine for at most ``refine.warm_iterations``)."""
 
     every: int = 1  # retarget every N-th frame of the clip; the overlay video plays at the clip's fps / N
     max_frames: int = 30  # stop after this many frames (after the stride); 0: the whole clip

@@ -123,8 +123,10 @@ class Refiner:
         with torch.no_grad():
             delta, camera = heads(features)
         before = self.measure(delta, camera, targets)
-        reference = self._lengths(self.losses.template + delta).detach()
-        self.start_scale = camera[:, 5].detach()
+        with torch.no_grad():  # the plausibility terms refer to CRNet's own prediction, so warm starts cannot drift
+            own_delta, own_camera = Heads(self.model.deformation_head, self.model.camera_head)(features)
+        reference = self._lengths(self.losses.template + own_delta)
+        self.start_scale = own_camera[:, 5]
         self.outside = batch.get("outside")
         cfg, deadline = self.cfg, began + self.cfg.time_budget_s
         scale_c, scale_d = cfg.phase3_lr_scale
@@ -133,7 +135,8 @@ class Refiner:
                   ([(heads.camera, cfg.lr_camera * scale_c), (heads.deformation, cfg.lr_deformation * scale_d)],
                    cfg.phase3_contact_weight, cfg.silhouette_weight)]
         iterations = []
-        for (groups, contact_weight, silhouette_weight), cap in zip(phases, cfg.iterations):
+        caps = cfg.warm_iterations if start is not None else cfg.iterations
+        for (groups, contact_weight, silhouette_weight), cap in zip(phases, caps):
             iterations.append(self._phase(heads, features, targets, reference, groups, contact_weight, silhouette_weight,
                                           cap, deadline) if cfg.enabled else 0)
         with torch.no_grad():

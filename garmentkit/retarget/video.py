@@ -1,0 +1,311 @@
+"""Retarget a video clip frame by frame, each frame's refinement warm-started from the previous one's.
+
+Every ``video.every``-th frame (at most ``video.max_frames``) goes through ``Retargeter.run`` with
+``start=`` the previous frame's refined heads (the paper's warm start); a frame without a person is
+skipped and the next found frame starts cold. One folder is written atomically:
+
+- ``overlay.mp4``: the garment drawn over each frame (skipped frames plain), at the clip's fps / stride;
+- ``frames/NNNNN.obj``: the garment in that frame's photo camera frame (``PhotoCamera.to_mesh_frame``),
+  in the template's vertex order, so frames compare vertex to vertex (NNNNN = overlay frame);
+- ``cameras.json``: each frame's ``PhotoCamera.as_json()`` (null where skipped);
+- ``video.json``: per-frame timings and L_c / L_d before and after refinement, the skipped frames,
+  frames per second, and the temporal stability (paper Eq. 9, ``metrics.temporal_stability``) of
+  the canonical garment M = template + ΔM (the paper's measure) and of the exported camera-frame meshes.
+"""
+
+import json
+import math
+import os
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+import torch
+import trimesh
+
+from garmentkit.atomic import write_folder_atomic
+from garmentkit.errors import GarmentkitError, InputError
+from garmentkit.metrics import temporal_stability
+from garmentkit.retarget.config import VideoConfig
+from garmentkit.retarget.drawing import overlay, render_in_photo
+from garmentkit.retarget.refine import Heads
+from garmentkit.retarget.retargeter import Retargeted, Retargeter
+
+VIDEO_SUFFIXES = frozenset({".mp4", ".avi", ".mov", ".mkv", ".webm"})
+OVERLAY_FILE, SUMMARY_FILE, CAMERAS_FILE, FRAMES_DIR = "overlay.mp4", "video.json", "cameras.json", "frames"
+#: Frame rate assumed when the container does not say.
+FALLBACK_FPS = 25.0
+
+
+def _quiet_ffmpeg() -> None:
+    """Keep FFmpeg's own log lines ("moov atom not found") off stderr, so a bad clip is one error
+    line. OpenCV reads this when it first uses FFmpeg; set OPENCV_FFMPEG_LOGLEVEL to see them."""
+    os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")  # AV_LOG_QUIET
+
+
+def is_video(path: Path) -> bool:
+    """Whether ``path`` names a video clip (by its suffix)."""
+    return Path(path).suffix.lower() in VIDEO_SUFFIXES
+
+
+@dataclass(frozen=True)
+class Clip:
+    """A video file that opens and has at least one frame: frame rate, (width, height), and the
+    frame count its container reports (an estimate for some formats)."""
+
+    path: Path
+    fps: float
+    size: tuple[int, int]
+    frame_count: int
+
+    @classmethod
+    def open(cls, path: Path) -> "Clip":
+        """The clip at ``path``; ``InputError`` when it is missing, not a video, damaged or empty."""
+        path = Path(path)
+        if not path.is_file():
+            raise InputError(f"{path}: no such video file")
+        _quiet_ffmpeg()
+        capture = cv2.VideoCapture(str(path))
+        try:
+            if not capture.isOpened():
+                raise InputError(f"{path}: not a readable video (not a video file, damaged, or without frames)")
+            ok, frame = capture.read()
+            if not ok or frame is None:
+                raise InputError(f"{path}: the video has no frames that can be decoded")
+            fps, count = capture.get(cv2.CAP_PROP_FPS), int(capture.get(cv2.CAP_PROP_FRAME_COUNT))
+        finally:
+            capture.release()
+        fps = fps if math.isfinite(fps) and fps > 0 else FALLBACK_FPS
+        return cls(path, fps, (frame.shape[1], frame.shape[0]), max(count, 1))
+
+    def planned(self, every: int, max_frames: int) -> int:
+        """How many frames ``frames(every, max_frames)`` should give (from the reported count)."""
+        count = -(-self.frame_count // every)
+        return min(count, max_frames) if max_frames else count
+
+    def frames(self, every: int, max_frames: int) -> Iterator[tuple[int, np.ndarray]]:
+        """(index in the clip, (H, W, 3) uint8 RGB) of every ``every``-th frame, at most
+        ``max_frames`` (0: all); stops at the first frame that cannot be decoded."""
+        capture = cv2.VideoCapture(str(self.path))
+        try:
+            index = taken = 0
+            while not max_frames or taken < max_frames:
+                if index % every:
+                    if not capture.grab():
+                        return
+                else:
+                    ok, frame = capture.read()
+                    if not ok or frame is None:
+                        return
+                    yield index, cv2.cvtColor(frame, cv2.COLOR_BGR2RGB)
+                    taken += 1
+                index += 1
+        finally:
+            capture.release()
+
+
+@dataclass
+class VideoOptions:
+    """How each frame is retargeted and drawn: refinement on or off, which person, the texture (BGR)
+    and the garment's opacity in the overlay."""
+
+    refine: bool = True
+    person: int | None = None
+    box: Sequence[float] | None = None
+    texture: np.ndarray | None = None
+    alpha: float = 0.8
+
+
+@dataclass
+class Track:
+    """What the frames gave so far: a record per frame, and the garment of each retargeted frame in
+    the canonical frame and in its photo camera frame, keyed by overlay frame number."""
+
+    records: list[dict] = field(default_factory=list)
+    canonical: dict[int, np.ndarray] = field(default_factory=dict)
+    camera: dict[int, np.ndarray] = field(default_factory=dict)
+    cameras: list[dict | None] = field(default_factory=list)
+
+
+@dataclass
+class VideoResult:
+    """The folder written and the ``video.json`` content."""
+
+    folder: Path
+    summary: dict
+
+
+def check_video_folder(out: Path) -> None:
+    """Refuse a folder that holds anything but an earlier video result (it is replaced whole)."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out} is a file, not a folder")
+    if out.is_dir() and any(out.iterdir()) and not (out / SUMMARY_FILE).is_file():
+        raise InputError(f"--out {out} holds other files; give an empty or new folder (or an earlier video result)")
+
+
+def overlay_size(size: tuple[int, int], longest: int) -> tuple[int, int]:
+    """(width, height) of the overlay video: ``size`` scaled down to ``longest``, even numbers (codecs want them)."""
+    scale = min(1.0, longest / max(size))
+    return tuple(max(2, 2 * round(side * scale / 2)) for side in size)
+
+
+def _open_writer(path: Path, fps: float, size: tuple[int, int]) -> cv2.VideoWriter:
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), fps, size)
+    if not writer.isOpened():
+        raise GarmentkitError(f"OpenCV cannot write {path.name} with the mp4v codec")
+    return writer
+
+
+def count_frames(path: Path) -> int:
+    """Frames a video file decodes to (0 when it does not open)."""
+    capture = cv2.VideoCapture(str(path))
+    count = 0
+    while capture.isOpened() and capture.grab():
+        count += 1
+    capture.release()
+    return count
+
+
+def _retarget_frame(retargeter: Retargeter, rgb: np.ndarray, options: VideoOptions, start: Heads | None) -> Retargeted | str:
+    """The frame's result, or why it was skipped (the front end's message)."""
+    try:
+        return retargeter.run(rgb, None, options.person, options.box, refine=options.refine, start=start)
+    except InputError as exc:
+        return str(exc)
+
+
+def _draw(result: Retargeted, options: VideoOptions, size: tuple[int, int]) -> np.ndarray:
+    """BGR overlay of the garment on the frame at ``size``."""
+    rgb, mask = render_in_photo(result.vertices, result.bundle, result.photo_camera, size, options.texture)
+    return cv2.cvtColor(overlay(result.image, rgb, mask, options.alpha), cv2.COLOR_RGB2BGR)
+
+
+def _record(frame: int, clip_frame: int, result: Retargeted | str, warm: bool, seconds: dict[str, float]) -> dict:
+    if isinstance(result, str):
+        return {"frame": frame, "clip_frame": clip_frame, "skipped": result, "seconds": seconds}
+    return {"frame": frame, "clip_frame": clip_frame, "skipped": None, "mesh": f"{FRAMES_DIR}/{frame:05d}.obj",
+            "warm_start": warm, "seconds": {**result.seconds, **seconds}, "before": result.before,
+            "after": result.after, "iterations": result.iterations}
+
+
+def _keep(track: Track, frame: int, result: Retargeted, staging: Path) -> None:
+    """Store the frame's garment (both frames) and camera, and write its mesh."""
+    mesh = result.photo_camera.to_mesh_frame(result.vertices)
+    track.canonical[frame], track.camera[frame] = result.vertices.astype(np.float64), mesh
+    track.cameras.append({"frame": frame, "camera": result.photo_camera.as_json()})
+    trimesh.Trimesh(mesh, result.bundle.faces, process=False).export(staging / FRAMES_DIR / f"{frame:05d}.obj", file_type="obj")
+
+
+def _run_frames(retargeter: Retargeter, clip: Clip, cfg: VideoConfig, options: VideoOptions, staging: Path,
+                on_frame: Callable[[dict], None] | None) -> tuple[Track, float]:
+    """Retarget, draw and write every frame into ``staging``; the track and the seconds it took."""
+    (staging / FRAMES_DIR).mkdir()
+    size = overlay_size(clip.size, cfg.overlay_side)
+    writer = _open_writer(staging / OVERLAY_FILE, clip.fps / cfg.every, size)
+    track, heads, began = Track(), None, time.perf_counter()
+    try:
+        for frame, (clip_frame, rgb) in enumerate(clip.frames(cfg.every, cfg.max_frames)):
+            tick = time.perf_counter()
+            result = _retarget_frame(retargeter, rgb, options, heads)
+            warm, heads = heads is not None, None if isinstance(result, str) else result.heads
+            drawing = time.perf_counter()
+            if isinstance(result, str):
+                writer.write(cv2.cvtColor(cv2.resize(rgb, size, interpolation=cv2.INTER_AREA), cv2.COLOR_RGB2BGR))
+                track.cameras.append({"frame": frame, "camera": None})
+            else:
+                writer.write(_draw(result, options, size))
+                _keep(track, frame, result, staging)
+            now = time.perf_counter()
+            track.records.append(_record(frame, clip_frame, result, warm, {"draw_and_write": now - drawing, "total": now - tick}))
+            if on_frame is not None:
+                on_frame(track.records[-1])
+    finally:
+        writer.release()
+    return track, time.perf_counter() - began
+
+
+def _runs(frames: list[int]) -> list[list[int]]:
+    """Runs of consecutive numbers in sorted ``frames``."""
+    runs: list[list[int]] = []
+    for frame in frames:
+        if runs and frame == runs[-1][-1] + 1:
+            runs[-1].append(frame)
+        else:
+            runs.append([frame])
+    return runs
+
+
+def stability(vertices: dict[int, np.ndarray]) -> dict:
+    """Eq. 9 on each run of consecutive retargeted frames (a skipped frame breaks the sequence):
+    the value of each interior frame and their mean (None when no frame has one)."""
+    per_frame: dict[int, float] = {}
+    for run in _runs(sorted(vertices)):
+        if len(run) >= 3:
+            values = temporal_stability(torch.from_numpy(np.stack([vertices[f] for f in run])))
+            per_frame.update({f: float(v) for f, v in zip(run[1:-1], values) if math.isfinite(float(v))})
+    mean = float(np.mean(list(per_frame.values()))) if per_frame else None
+    return {"mean": mean, "frames": len(per_frame), "per_frame": [{"frame": f, "value": v} for f, v in per_frame.items()]}
+
+
+def _mean_losses(records: list[dict], when: str) -> dict[str, float]:
+    found = [r[when] for r in records if r["skipped"] is None]
+    return {key: float(np.mean([m[key] for m in found])) for key in found[0]}
+
+
+def _summary(retargeter: Retargeter, clip: Clip, cfg: VideoConfig, options: VideoOptions, track: Track, seconds: float) -> dict:
+    records = track.records
+    size = overlay_size(clip.size, cfg.overlay_side)
+    return {
+        "clip": str(clip.path), "garment": retargeter.bundle.name, "checkpoint": str(retargeter.checkpoint),
+        "refined": options.refine and retargeter.refine_cfg.enabled, "clip_fps": clip.fps, "clip_frames": clip.frame_count,
+        "clip_size": {"width": clip.size[0], "height": clip.size[1]}, "every": cfg.every, "max_frames": cfg.max_frames,
+        "overlay": {"file": OVERLAY_FILE, "fps": clip.fps / cfg.every, "width": size[0], "height": size[1], "frames": len(records)},
+        "frames": len(records), "retargeted": len(track.canonical),
+        "skipped": [{"frame": r["frame"], "clip_frame": r["clip_frame"], "reason": r["skipped"]} for r in records if r["skipped"]],
+        "seconds": seconds, "frames_per_second": len(records) / seconds if seconds > 0 else None,
+        "mean_losses": {"before": _mean_losses(records, "before"), "after": _mean_losses(records, "after"),
+                        "note": "before: at the start of each frame's refinement, i.e. the previous frame's refined heads "
+                                "when warm-started (CRNet's own heads on the first frame and after a skip)"},
+        "temporal_stability": _stability_summary(track),
+        "per_frame": records,
+    }
+
+
+def _stability_summary(track: Track) -> dict:
+    """Eq. 9 on the canonical garment (the paper's measure: the main number) and on the exported meshes."""
+    return {
+        "main": "canonical",
+        "definition": "paper Eq. 9, mean over vertices (lower bound 1; the paper reports 1.37 with online refinement); "
+                      "vertices that moved < 1 um between t-1 and t+1 are left out; skipped frames break the sequence",
+        "canonical": {"what": "the 3D garment M = template + deltaM (canonical frame): the paper's measure",
+                      **stability(track.canonical)},
+        "camera": {"what": "the exported meshes (frames/*.obj, each frame's photo camera frame; weak perspective, so "
+                           "the camera's scale and shift are in K, not in these vertices)", **stability(track.camera)},
+    }
+
+
+def retarget_video(retargeter: Retargeter, clip: Clip, cfg: VideoConfig, out: Path, options: VideoOptions,
+                   on_frame: Callable[[dict], None] | None = None) -> VideoResult:
+    """Retarget ``clip`` frame by frame into the folder ``out`` (replacing an earlier video result
+    there atomically); ``on_frame`` gets each frame's record. ``InputError``, with nothing written,
+    when no frame has a person."""
+    check_video_folder(out)
+    summary: dict = {}
+
+    def build(staging: Path) -> None:
+        track, seconds = _run_frames(retargeter, clip, cfg, options, staging, on_frame)
+        if not track.canonical:
+            raise InputError(f"{clip.path}: no person found in any of the {len(track.records)} frames looked at "
+                             f"(first frame: {track.records[0]['skipped']})")
+        decoded = count_frames(staging / OVERLAY_FILE)
+        if decoded != len(track.records):
+            raise GarmentkitError(f"{OVERLAY_FILE} was written with {len(track.records)} frames but reads back {decoded}")
+        summary.update(_summary(retargeter, clip, cfg, options, track, seconds))
+        (staging / CAMERAS_FILE).write_text(json.dumps({"frames": track.cameras}, indent=1) + "\n")
+        (staging / SUMMARY_FILE).write_text(json.dumps(summary, indent=1) + "\n")
+
+    return VideoResult(write_folder_atomic(Path(out), build), summary)
