@@ -122,3 +122,14 @@ def test_installed_wheel_shows_a_garment(installed_wheel, wheel_site):
     assert result.returncode == 0, result.stderr
     bundle = next(line.split(maxsplit=1)[1] for line in result.stdout.splitlines() if line.startswith("bundle"))
     assert Path(bundle) == wheel_site.resolve() / "garmentkit" / "builtin_garments" / "tshirt"
+
+
+@pytest.mark.slow
+def test_installed_wheel_retargets_the_embedded_photo(installed_wheel, wheel_site, tmp_path):
+    """The shipped checkpoint and the default photo come from the wheel: no checkout, no user data."""
+    out = tmp_path / "fit"
+    result = installed_wheel("retarget", "--no-refine", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    assert str(wheel_site) in result.stdout  # the checkpoint line names the installed bundle's checkpoint
+    for name in ("overlay.png", "garment.glb", "garment.obj", "camera.json", "mask.png", "result.json"):
+        assert (out / name).is_file(), name
