@@ -3,6 +3,7 @@ garment and camera, exported, land on the sample's own image points and silhouet
 re-loads and validates; refused inputs say what is wrong."""
 
 import json
+from pathlib import Path
 import subprocess
 import sys
 
@@ -17,6 +18,7 @@ from garmentkit.components import load_garment, sample_generator
 from garmentkit.config import load_config
 from garmentkit.errors import InputError
 from garmentkit.frontend.crop import CropTransform
+from garmentkit.retarget import retargeter
 from garmentkit.retarget.config import ExportConfig
 from garmentkit.retarget.export import export
 from garmentkit.retarget.result import RetargetState
@@ -100,14 +102,28 @@ def test_refused_outputs_and_textures(sample_state, tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+DRESS_CHECKPOINT = str(Path(__file__).resolve().parents[1] / "garments" / "dress" / "checkpoint")
+
+
 @pytest.mark.parametrize("args, message", [
     (["retarget", "missing.jpg"], "image not found: missing.jpg"),
-    (["retarget", "garment=nosuch"], "nosuch"),
+    (["retarget", "empty.jpg"], "not an image file"),
+    (["retarget", "blank.png"], "no person found in the image"),
+    (["retarget", "garment=nosuch"], "unknown garment 'nosuch'"),
+    (["retarget", "--checkpoint", DRESS_CHECKPOINT], "belongs to garment 'dress', not 'tshirt'"),
     (["export", "."], "is not a retarget result"),
 ])
 def test_cli_bad_input_is_one_line(args, message, tmp_path):
-    result = subprocess.run([sys.executable, "-m", "garmentkit", *args, "--out", str(tmp_path / "o")] if args[0] == "retarget"
-                            else [sys.executable, "-m", "garmentkit", *args], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    (tmp_path / "empty.jpg").write_bytes(b"")
+    cv2.imwrite(str(tmp_path / "blank.png"), np.full((240, 320, 3), 200, np.uint8))
+    out = ["--out", str(tmp_path / "o")] if args[0] == "retarget" else []
+    result = subprocess.run([sys.executable, "-m", "garmentkit", *args, *out], capture_output=True, text=True, timeout=300, cwd=tmp_path)
     lines = result.stderr.strip().splitlines()
     assert result.returncode != 0 and len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], result.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_a_garment_without_a_checkpoint_names_the_pipeline_command(monkeypatch):
+    monkeypatch.setattr(retargeter, "find_checkpoint", lambda bundle: None)
+    with pytest.raises(InputError, match=r"no trained checkpoint; make one with `garmentkit pipeline garment=sleeveless`"):
+        retargeter.Retargeter(load_config(["garment=sleeveless"]))
