@@ -167,10 +167,12 @@ class Refiner:
 
     def _phase(self, heads: Heads, features, targets, reference, groups, contact_weight, silhouette_weight,
                cap: int, deadline: float) -> int:
-        """Run one phase; the heads keep their best state. Returns the iterations made."""
+        """Run one phase; the heads keep their best state. Returns the iterations made. The head the
+        phase does not update is frozen, so backward skips its weights."""
         modules = [module for module, _ in groups]
-        optimizer = torch.optim.Adam([{"params": [p for p in m.parameters() if p.requires_grad], "lr": lr} for m, lr in groups],
-                                     foreach=True)
+        for module in (heads.deformation, heads.camera):
+            module.requires_grad_(any(module is m for m in modules))
+        optimizer = torch.optim.Adam([{"params": list(m.parameters()), "lr": lr} for m, lr in groups], foreach=True)
         history: list[float] = []
         best, best_state = float("inf"), None
         for step in range(cap):
