@@ -36,13 +36,13 @@ class Exported:
     summary: dict
 
 
-def check_output_folder(out: Path) -> None:
-    """Refuse a folder that holds anything but an earlier export (it is replaced whole)."""
+def check_output_folder(out: Path, marker: str = RESULT_FILE, what: str = "retarget result") -> None:
+    """Refuse a folder that holds anything but an earlier result (one with ``marker``; it is replaced whole)."""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out} is a file, not a folder")
-    if out.is_dir() and any(out.iterdir()) and not (out / RESULT_FILE).is_file():
-        raise InputError(f"--out {out} holds other files; give an empty or new folder (or an earlier retarget result)")
+    if out.is_dir() and any(out.iterdir()) and not (out / marker).is_file():
+        raise InputError(f"--out {out} holds other files; give an empty or new folder (or an earlier {what})")
 
 
 def load_texture(path: Path | None, bundle: GarmentBundle) -> tuple[np.ndarray | None, UVMap | None]:

@@ -31,6 +31,7 @@ from garmentkit.errors import GarmentkitError, InputError
 from garmentkit.metrics import temporal_stability
 from garmentkit.retarget.config import VideoConfig
 from garmentkit.retarget.drawing import overlay, render_in_photo
+from garmentkit.retarget.export import check_output_folder
 from garmentkit.retarget.refine import Heads
 from garmentkit.retarget.retargeter import Retargeted, Retargeter
 
@@ -140,11 +141,7 @@ class VideoResult:
 
 def check_video_folder(out: Path) -> None:
     """Refuse a folder that holds anything but an earlier video result (it is replaced whole)."""
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out {out} is a file, not a folder")
-    if out.is_dir() and any(out.iterdir()) and not (out / SUMMARY_FILE).is_file():
-        raise InputError(f"--out {out} holds other files; give an empty or new folder (or an earlier video result)")
+    check_output_folder(out, SUMMARY_FILE, "video result")
 
 
 def overlay_size(size: tuple[int, int], longest: int) -> tuple[int, int]:
