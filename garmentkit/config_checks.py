@@ -1,8 +1,19 @@
 """Range checks shared by the typed config sections (``config_schema`` and the stages' own)."""
 
 from dataclasses import field
+from typing import Any, TypeVar
+
+from omegaconf import OmegaConf
 
 from garmentkit.errors import ConfigError
+
+
+T = TypeVar("T")
+
+
+def typed_section(section: Any, cls: type[T]) -> T:
+    """A config section (``cfg.loss``, ``cfg.refine``...) as its dataclass ``cls``, whose checks run."""
+    return cls(**OmegaConf.to_container(section, resolve=True))
 
 
 def require(condition: bool, key: str, message: str) -> None:

@@ -59,7 +59,7 @@ def main() -> None:
                 steps.setdefault(name, []).append(seconds)
             with tempfile.TemporaryDirectory() as tmp:
                 tick = time.perf_counter()
-                export(result.state(), retargeter.bundle, ExportConfig(), Path(tmp) / "out")
+                export(result.state(), retargeter.bundle, ExportConfig(), retargeter.loss_cfg, Path(tmp) / "out")
                 exported.append(time.perf_counter() - tick)
     parts = ", ".join(f"{k} {1000 * statistics.median(v):.0f} ms" for k, v in steps.items())
     print(f"retarget in-process (detect + CRNet + refine): {statistics.median(whole):.2f} s median ({parts}); "

@@ -29,7 +29,7 @@ def measure(folder: Path, garment: str, overrides: list[str]) -> list[dict]:
             rows.append({"photo": photo.name, "garment": garment, "error": str(exc)})
             continue
         with tempfile.TemporaryDirectory() as tmp:
-            done = export(result.state(), retargeter.bundle, ExportConfig(), Path(tmp) / "out")
+            done = export(result.state(), retargeter.bundle, ExportConfig(), retargeter.loss_cfg, Path(tmp) / "out")
         m = done.summary["measures"]
         rows.append({"photo": photo.name, "garment": garment, "before": result.before, "after": result.after,
                      "iterations": result.iterations, "seconds": result.seconds,

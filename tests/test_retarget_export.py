@@ -3,6 +3,7 @@ garment and camera, exported, land on the sample's own image points and silhouet
 re-loads and validates; refused inputs say what is wrong."""
 
 import json
+from dataclasses import replace
 from pathlib import Path
 import subprocess
 import sys
@@ -18,8 +19,10 @@ from garmentkit.components import load_garment, sample_generator
 from garmentkit.config import load_config
 from garmentkit.errors import InputError
 from garmentkit.frontend.crop import CropTransform
+from garmentkit.model.config import LossConfig
 from garmentkit.retarget import retargeter
 from garmentkit.retarget.config import ExportConfig
+from garmentkit.retarget.diagnostic import PANEL, drawn_contacts
 from garmentkit.retarget.export import export
 from garmentkit.retarget.result import RetargetState
 
@@ -44,7 +47,7 @@ def sample_state():
 
 def test_exported_mesh_and_camera_land_on_the_samples_image_points(sample_state, tmp_path):
     state, a = sample_state
-    done = export(state, load_garment("tshirt"), ExportConfig(), tmp_path / "out")
+    done = export(state, load_garment("tshirt"), ExportConfig(), LossConfig(), tmp_path / "out")
     camera = json.loads((done.folder / "camera.json").read_text())
     mesh = trimesh.load(done.folder / "garment.obj", process=False, force="mesh")
     points = np.asarray(mesh.vertices)[: len(a["garment_uv"])]  # the first vertices are the template's, in order
@@ -62,7 +65,7 @@ def test_exported_mesh_and_camera_land_on_the_samples_image_points(sample_state,
 def test_glb_reloads_and_validates(sample_state, tmp_path):
     pygltflib = pytest.importorskip("pygltflib")
     state, a = sample_state
-    done = export(state, load_garment("tshirt"), ExportConfig(), tmp_path / "out")
+    done = export(state, load_garment("tshirt"), ExportConfig(), LossConfig(), tmp_path / "out")
     scene = trimesh.load(done.folder / "garment.glb")
     loaded = trimesh.util.concatenate(list(scene.geometry.values())) if isinstance(scene, trimesh.Scene) else scene
     assert len(loaded.faces) == len(load_garment("tshirt").faces)
@@ -75,14 +78,25 @@ def test_glb_reloads_and_validates(sample_state, tmp_path):
         assert view.byteLength <= gltf.buffers[view.buffer].byteLength
 
 
+def test_diagnostic_draws_the_contacts_the_configured_contact_loss_counts(sample_state):
+    state, a = sample_state
+    bundle = load_garment("tshirt")
+    drawn = drawn_contacts(state, bundle, state.vertices, state.camera, LossConfig())
+    assert drawn  # the true garment and camera: each region's centroid lands near its anchor
+    assert max(float(np.linalg.norm(anchor - centroid)) for anchor, centroid in drawn) < 0.1 * PANEL
+    dimmer = replace(state, visibility=np.where(state.visibility > 0, 0.7, 0.0).astype(np.float32))
+    assert len(drawn_contacts(dimmer, bundle, state.vertices, state.camera, LossConfig(visibility_threshold=0.6))) == len(drawn)
+    assert drawn_contacts(dimmer, bundle, state.vertices, state.camera, LossConfig(visibility_threshold=0.8)) == []
+
+
 def test_export_can_be_redone_from_the_saved_result(sample_state, tmp_path):
     state, _ = sample_state
-    first = export(state, load_garment("tshirt"), ExportConfig(), tmp_path / "out")
+    first = export(state, load_garment("tshirt"), ExportConfig(), LossConfig(), tmp_path / "out")
     again = RetargetState.load(first.folder)
     assert np.allclose(again.vertices, state.vertices) and again.crop == state.crop
     texture = tmp_path / "checker.png"
     cv2.imwrite(str(texture), (np.indices((64, 64)).sum(axis=0) // 8 % 2 * 255).astype(np.uint8))
-    redone = export(again, load_garment("tshirt"), ExportConfig(), tmp_path / "out", texture)
+    redone = export(again, load_garment("tshirt"), ExportConfig(), LossConfig(), tmp_path / "out", texture)
     assert redone.summary["texture"] == str(texture) and (redone.folder / "overlay.png").is_file()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no staging folder left
 
@@ -93,12 +107,12 @@ def test_refused_outputs_and_textures(sample_state, tmp_path):
     other.mkdir()
     (other / "notes.txt").write_text("mine")
     with pytest.raises(InputError, match="holds other files"):
-        export(state, load_garment("tshirt"), ExportConfig(), other)
+        export(state, load_garment("tshirt"), ExportConfig(), LossConfig(), other)
     assert sorted(p.name for p in other.iterdir()) == ["notes.txt"]
     bad = tmp_path / "bad.png"
     bad.write_bytes(b"not an image")
     with pytest.raises(InputError, match="not an image"):
-        export(state, load_garment("tshirt"), ExportConfig(), tmp_path / "out", bad)
+        export(state, load_garment("tshirt"), ExportConfig(), LossConfig(), tmp_path / "out", bad)
     assert not (tmp_path / "out").exists()
 
 

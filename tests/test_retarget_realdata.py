@@ -39,7 +39,7 @@ def results(tmp_path_factory):
             retargeter = retargeters.setdefault(garment, Retargeter(load_config([f"garment={garment}", "refine.time_budget_s=10"])))
             result = retargeter.run(load_image(photo))
             with tempfile.TemporaryDirectory() as tmp:
-                summary = export(result.state(), retargeter.bundle, ExportConfig(), Path(tmp) / "out").summary
+                summary = export(result.state(), retargeter.bundle, ExportConfig(), retargeter.loss_cfg, Path(tmp) / "out").summary
             rows[photo.name] = (result, summary["measures"]["silhouette"])
         yield rows
 

@@ -7,6 +7,7 @@ import typer
 
 from garmentkit.cli import OVERRIDES_HELP
 from garmentkit.config import load_config
+from garmentkit.config_checks import typed_section
 from garmentkit.errors import InputError
 
 DEFAULT_PHOTO = "astronaut.jpg"
@@ -75,14 +76,14 @@ def retarget(
     loaded = time.perf_counter() - tick
     rgb = load_image(photo)
     user_mask = load_mask(mask, rgb.shape[:2]) if mask is not None else None
-    export_cfg = ExportConfig(**{k: list(v) if k == "views" else v for k, v in cfg.export.items()})
+    export_cfg = typed_section(cfg.export, ExportConfig)
     with tqdm(total=2, desc="retarget", unit="step", leave=False, dynamic_ncols=True, disable=None) as bar:
         bar.set_postfix_str("detect, CRNet, refine")
         result = retargeter.run(rgb, user_mask, person, user_box, refine=not no_refine)
         bar.update()
         bar.set_postfix_str("export")
         tick = time.perf_counter()
-        done = export(result.state(), retargeter.bundle, export_cfg, folder, texture)
+        done = export(result.state(), retargeter.bundle, export_cfg, retargeter.loss_cfg, folder, texture)
         result.seconds["export"] = time.perf_counter() - tick
         bar.update()
     s = result.seconds
@@ -111,7 +112,7 @@ def _retarget_video(clip_path: Path, overrides: list[str], out: Path | None, per
     cfg, user_box, folder = _settings(overrides, person, box, clip_path.stem, out)
     check_video_folder(folder)
     clip = Clip.open(clip_path)
-    video_cfg = VideoConfig(**cfg.video)
+    video_cfg = typed_section(cfg.video, VideoConfig)
     tick = time.perf_counter()
     retargeter = Retargeter(cfg, checkpoint)
     loaded = time.perf_counter() - tick
@@ -151,14 +152,15 @@ def export_result(
 ) -> None:
     """Redo the export of a retarget result (e.g. with another texture or views), without the network."""
     from garmentkit.components import load_garment
+    from garmentkit.model.config import LossConfig
     from garmentkit.retarget.config import ExportConfig
     from garmentkit.retarget.export import export
     from garmentkit.retarget.result import RetargetState
 
     cfg = load_config(list(overrides or []))
     state = RetargetState.load(result)
-    export_cfg = ExportConfig(**{k: list(v) if k == "views" else v for k, v in cfg.export.items()})
-    done = export(state, load_garment(state.garment), export_cfg, out or result, texture)
+    export_cfg = typed_section(cfg.export, ExportConfig)
+    done = export(state, load_garment(state.garment), export_cfg, typed_section(cfg.loss, LossConfig), out or result, texture)
     typer.echo(f"wrote        {done.folder}")
 
 

@@ -7,8 +7,8 @@ against the estimated clothing boundary), each reported in % of the crop side li
 from pathlib import Path
 
 import torch
-from omegaconf import OmegaConf
 
+from garmentkit.config_checks import typed_section
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.model.config import LossConfig
 from garmentkit.model.crnet import CRNet
@@ -23,7 +23,7 @@ PERCENT_OF_CROP = 50.0
 def real_photo_losses(model: CRNet, bundle: GarmentBundle, cfg, folder: Path, resolution: int, progress: bool = True) -> dict:
     """Mean and per-photo ``Lc_pct`` / ``Ld_pct`` of ``model`` on the photos in ``folder``."""
     photos = RealImages.from_folder(Path(folder), bundle, cfg, resolution, progress)
-    losses = PhotoLosses(bundle, LossConfig(**OmegaConf.to_container(cfg.loss, resolve=True)))
+    losses = PhotoLosses(bundle, typed_section(cfg.loss, LossConfig))
     model.eval()
     per_photo = {}
     for i, name in enumerate(photos.names):

@@ -109,8 +109,8 @@ def contact_loss(vertices: torch.Tensor, camera: torch.Tensor, keypoints_uv: tor
     vertices (B, M, 3) posed garments (template + ΔM), camera (B, 6), keypoints_uv (B, K, 2) in
     normalised crop coordinates, keypoint_visibility (B, K) in [0, 1]. A region counts only where
     every keypoint with ``|weight| > min_weight`` has visibility ``>= visibility_threshold`` and
-    finite coordinates. Returns ``loss``, ``count`` (regions counted), ``distance`` (B, R) and
-    ``valid`` (B, R).
+    finite coordinates. Returns ``loss``, ``count`` (regions counted), ``distance`` (B, R),
+    ``valid`` (B, R), and the ``anchors`` and ``projected`` centroids (B, R, 2) it compares.
     """
     finite = torch.isfinite(keypoints_uv).all(dim=-1)
     keypoints_uv = torch.where(finite[..., None], keypoints_uv, torch.zeros_like(keypoints_uv))
@@ -123,7 +123,7 @@ def contact_loss(vertices: torch.Tensor, camera: torch.Tensor, keypoints_uv: tor
     distance = _distance(projected, anchors)
     count = valid.sum()
     loss = torch.where(valid, distance, torch.zeros_like(distance)).sum() / count.clamp(min=1)
-    return {"loss": loss, "count": count, "distance": distance, "valid": valid}
+    return {"loss": loss, "count": count, "distance": distance, "valid": valid, "anchors": anchors, "projected": projected}
 
 
 def _compact(points: torch.Tensor, mask: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

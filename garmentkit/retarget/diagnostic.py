@@ -6,9 +6,9 @@ import cv2
 import numpy as np
 import torch
 
-from garmentkit.camera import Camera, project, rotation_matrix, to_pixels
+from garmentkit.camera import Camera, from_pixels, rotation_matrix, to_pixels
 from garmentkit.garment.bundle import GarmentBundle
-from garmentkit.model.losses import ContactRegions
+from garmentkit.model.losses import ContactRegions, contact_loss
 from garmentkit.model.config import LossConfig
 from garmentkit.render.raycast import Mesh, Scene, weak_perspective_rays
 from garmentkit.retarget.result import RetargetState
@@ -30,26 +30,28 @@ def _contours(panel: np.ndarray, mask: np.ndarray, color: tuple[int, int, int]) 
     cv2.drawContours(panel, contours, -1, color, 2, cv2.LINE_AA)
 
 
+def drawn_contacts(state: RetargetState, bundle: GarmentBundle, vertices: np.ndarray, camera: np.ndarray,
+              loss_cfg: LossConfig) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(anchor, projected region centroid) in panel pixels of each contact region ``L_c`` counts."""
+    keypoints = from_pixels(torch.from_numpy(state.crop.to_crop(state.keypoints).astype(np.float32)), state.crop.size)
+    found = contact_loss(torch.as_tensor(vertices, dtype=torch.float32)[None], torch.as_tensor(camera, dtype=torch.float32)[None],
+                         keypoints[None], torch.as_tensor(state.visibility, dtype=torch.float32)[None],
+                         ContactRegions.from_binding(bundle.binding), min_weight=loss_cfg.contact_min_weight,
+                         visibility_threshold=loss_cfg.visibility_threshold)
+    valid = found["valid"][0].numpy()
+    anchors, projected = (to_pixels(found[key][0], PANEL).numpy() for key in ("anchors", "projected"))
+    return [(anchors[r], projected[r]) for r in np.flatnonzero(valid)]
+
+
 def _panel(state: RetargetState, bundle: GarmentBundle, vertices: np.ndarray, camera: np.ndarray, title: str,
-           measures: dict) -> np.ndarray:
+           measures: dict, loss_cfg: LossConfig) -> np.ndarray:
     crop = state.crop.resized(PANEL)
     panel = cv2.cvtColor(crop.extract(state.image), cv2.COLOR_RGB2BGR)
     panel = (0.6 * panel + 0.4 * 255).astype(np.uint8)  # faded, so the marks stand out
     _contours(panel, crop.extract(state.clothing_mask), CLOTHING)
     _contours(panel, _silhouette(vertices, bundle.faces, camera), GARMENT)
-    regions = ContactRegions.from_binding(bundle.binding)
-    seen = state.visibility >= LossConfig().visibility_threshold
-    weights = regions.keypoint_weights.numpy()
-    keypoints = crop.to_crop(state.keypoints)
-    centroids = project(regions.centroids(torch.as_tensor(vertices, dtype=torch.float32)[None]),
-                        Camera.from_vector(torch.as_tensor(camera, dtype=torch.float32)[None]))
-    centroids = to_pixels(centroids, PANEL)[0].numpy()
-    for r in range(len(regions.names)):
-        needed = np.abs(weights[r]) > LossConfig().contact_min_weight
-        if not seen[needed].all():
-            continue
-        anchor = weights[r] @ keypoints
-        a, c = tuple(int(v) for v in np.round(anchor)), tuple(int(v) for v in np.round(centroids[r]))
+    for anchor, centroid in drawn_contacts(state, bundle, vertices, camera, loss_cfg):
+        a, c = tuple(int(v) for v in np.round(anchor)), tuple(int(v) for v in np.round(centroid))
         cv2.line(panel, a, c, (90, 90, 90), 1, cv2.LINE_AA)
         cv2.drawMarker(panel, a, ANCHOR, cv2.MARKER_CROSS, 12, 2)
         cv2.circle(panel, c, 5, CENTROID, 2, cv2.LINE_AA)
@@ -58,12 +60,14 @@ def _panel(state: RetargetState, bundle: GarmentBundle, vertices: np.ndarray, ca
     return panel
 
 
-def diagnostic_image(state: RetargetState, bundle: GarmentBundle) -> np.ndarray:
-    """BGR: feed-forward and refined panels side by side, with a legend."""
+def diagnostic_image(state: RetargetState, bundle: GarmentBundle, loss_cfg: LossConfig) -> np.ndarray:
+    """BGR: feed-forward and refined panels side by side, with a legend; the contacts drawn are
+    those ``L_c`` counts under ``loss_cfg``."""
     measures = state.measures
-    panels = [_panel(state, bundle, state.feed_forward_vertices, state.feed_forward_camera, "feed-forward", measures.get("before", {})),
+    panels = [_panel(state, bundle, state.feed_forward_vertices, state.feed_forward_camera, "feed-forward", measures.get("before", {}),
+                     loss_cfg),
               _panel(state, bundle, state.vertices, state.camera, "refined" if measures.get("refined") else "result",
-                     measures.get("after", {}))]
+                     measures.get("after", {}), loss_cfg)]
     image = np.concatenate(panels, axis=1)
     legend = np.full((28, image.shape[1], 3), 255, np.uint8)
     items = [("clothing mask", CLOTHING), ("garment silhouette", GARMENT), ("keypoint anchor", ANCHOR), ("contact region", CENTROID)]

@@ -21,6 +21,7 @@ from garmentkit.atomic import write_folder_atomic
 from garmentkit.errors import InputError
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.garment.uv import UVMap, read_texture, split_for_export, write_textured_obj
+from garmentkit.model.config import LossConfig
 from garmentkit.retarget.config import ExportConfig
 from garmentkit.retarget.diagnostic import diagnostic_image
 from garmentkit.retarget.drawing import drawn_size, overlay, render_in_photo, view_strip
@@ -86,8 +87,10 @@ def _resize_mask(mask: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     return cv2.resize(mask.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST).astype(bool)
 
 
-def export(state: RetargetState, bundle: GarmentBundle, cfg: ExportConfig, out: Path, texture: Path | None = None) -> Exported:
-    """Write ``state``'s export folder at ``out`` (replacing an earlier export there atomically)."""
+def export(state: RetargetState, bundle: GarmentBundle, cfg: ExportConfig, loss_cfg: LossConfig, out: Path,
+           texture: Path | None = None) -> Exported:
+    """Write ``state``'s export folder at ``out`` (replacing an earlier export there atomically);
+    ``loss_cfg`` decides which contacts the diagnostic draws (those ``L_c`` counts)."""
     check_output_folder(out)
     texture_image, uvmap = load_texture(texture, bundle)
     camera = state.photo_camera()
@@ -115,7 +118,7 @@ def export(state: RetargetState, bundle: GarmentBundle, cfg: ExportConfig, out: 
         cv2.imwrite(str(staging / "overlay.png"), cv2.cvtColor(overlay(state.image, rgb, garment, cfg.overlay_alpha), cv2.COLOR_RGB2BGR))
         strip = view_strip(state.vertices, bundle, float(state.camera[0]), list(cfg.views), cfg.view_size, texture_image)
         cv2.imwrite(str(staging / "views.png"), cv2.cvtColor(strip, cv2.COLOR_RGB2BGR))
-        cv2.imwrite(str(staging / "diagnostic.png"), diagnostic_image(state, bundle))
+        cv2.imwrite(str(staging / "diagnostic.png"), diagnostic_image(state, bundle, loss_cfg))
         (staging / RESULT_FILE).write_text(json.dumps(summary, indent=1) + "\n")
 
     folder = write_folder_atomic(Path(out), build)

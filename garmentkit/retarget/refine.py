@@ -64,6 +64,19 @@ class Refinement:
     heads: Heads
 
 
+@dataclass
+class PhotoFit:
+    """What one photo's objective refers to: the shared feature (1, F), the photo's targets, and
+    CRNet's own prediction on it (edge lengths (1, E), camera scale (1,)), which the plausibility
+    terms keep near; ``outside`` (1, R, R) the distance to the person mask, if known."""
+
+    features: torch.Tensor
+    targets: PhotoTargets
+    reference_lengths: torch.Tensor
+    reference_scale: torch.Tensor
+    outside: torch.Tensor | None
+
+
 @contextmanager
 def one_thread() -> Iterator[None]:
     """Run torch on one thread: refinement is many small operations, for which one thread is
@@ -125,9 +138,7 @@ class Refiner:
         before = self.measure(delta, camera, targets)
         with torch.no_grad():  # the plausibility terms refer to CRNet's own prediction, so warm starts cannot drift
             own_delta, own_camera = Heads(self.model.deformation_head, self.model.camera_head)(features)
-        reference = self._lengths(self.losses.template + own_delta)
-        self.start_scale = own_camera[:, 5]
-        self.outside = batch.get("outside")
+        fit = PhotoFit(features, targets, self._lengths(self.losses.template + own_delta), own_camera[:, 5], batch.get("outside"))
         cfg, deadline = self.cfg, began + self.cfg.time_budget_s
         scale_c, scale_d = cfg.phase3_lr_scale
         phases = [([(heads.camera, cfg.lr_camera)], 1.0, 0.0),
@@ -137,8 +148,8 @@ class Refiner:
         iterations = []
         caps = cfg.warm_iterations if start is not None else cfg.iterations
         for (groups, contact_weight, silhouette_weight), cap in zip(phases, caps):
-            iterations.append(self._phase(heads, features, targets, reference, groups, contact_weight, silhouette_weight,
-                                          cap, deadline) if cfg.enabled else 0)
+            iterations.append(self._phase(heads, fit, groups, contact_weight, silhouette_weight, cap, deadline)
+                              if cfg.enabled else 0)
         with torch.no_grad():
             delta, camera = heads(features)
         return Refinement(delta[0], camera[0], before, self.measure(delta, camera, targets), iterations,
@@ -150,23 +161,22 @@ class Refiner:
         values = F.grid_sample(outside[:, None], uv[:, :, None], mode="bilinear", padding_mode="border", align_corners=False)
         return values.mean()
 
-    def _objective(self, heads: Heads, features: torch.Tensor, targets: PhotoTargets, reference: torch.Tensor,
-                   contact_weight: float, silhouette_weight: float) -> torch.Tensor:
-        delta, camera = heads(features)
-        loss = contact_weight * self.losses.contact(delta, camera, targets)["loss"]
-        if self.cfg.containment_weight and self.outside is not None:
-            loss = loss + self.cfg.containment_weight * self._outside(delta, camera, self.outside)
+    def _objective(self, heads: Heads, fit: PhotoFit, contact_weight: float, silhouette_weight: float) -> torch.Tensor:
+        delta, camera = heads(fit.features)
+        loss = contact_weight * self.losses.contact(delta, camera, fit.targets)["loss"]
+        if self.cfg.containment_weight and fit.outside is not None:
+            loss = loss + self.cfg.containment_weight * self._outside(delta, camera, fit.outside)
         if self.cfg.scale_prior_weight:
-            loss = loss + self.cfg.scale_prior_weight * (camera[:, 5] / self.start_scale).log().square().mean()
+            loss = loss + self.cfg.scale_prior_weight * (camera[:, 5] / fit.reference_scale).log().square().mean()
         if silhouette_weight:
-            loss = loss + silhouette_weight * self.losses.silhouette(delta, camera, targets)["loss"]
+            loss = loss + silhouette_weight * self.losses.silhouette(delta, camera, fit.targets)["loss"]
         if self.cfg.rigidity_weight:
-            change = self._lengths(self.losses.template + delta) / reference - 1
+            change = self._lengths(self.losses.template + delta) / fit.reference_lengths - 1
             loss = loss + self.cfg.rigidity_weight * change.square().mean()
         return loss
 
-    def _phase(self, heads: Heads, features, targets, reference, groups, contact_weight, silhouette_weight,
-               cap: int, deadline: float) -> int:
+    def _phase(self, heads: Heads, fit: PhotoFit, groups: list[tuple[nn.Module, float]], contact_weight: float,
+               silhouette_weight: float, cap: int, deadline: float) -> int:
         """Run one phase; the heads keep their best state. Returns the iterations made. The head the
         phase does not update is frozen, so backward skips its weights."""
         modules = [module for module, _ in groups]
@@ -178,7 +188,7 @@ class Refiner:
         for step in range(cap):
             if time.perf_counter() > deadline:
                 break
-            loss = self._objective(heads, features, targets, reference, contact_weight, silhouette_weight)
+            loss = self._objective(heads, fit, contact_weight, silhouette_weight)
             value = float(loss.detach())
             if value < best:
                 best, best_state = value, [{k: v.detach().clone() for k, v in m.named_parameters()} for m in modules]
@@ -194,7 +204,7 @@ class Refiner:
             optimizer.step()
         else:
             step = cap
-        final = float(self._objective(heads, features, targets, reference, contact_weight, silhouette_weight).detach())
+        final = float(self._objective(heads, fit, contact_weight, silhouette_weight).detach())
         if best_state is not None and final > best:
             with torch.no_grad():
                 for module, state in zip(modules, best_state):

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from omegaconf import OmegaConf
 
+from garmentkit.config_checks import typed_section
 from garmentkit.components import build_frontend, load_garment
 from garmentkit.errors import InputError
 from garmentkit.frontend.detect import DetectionResult
@@ -72,9 +72,9 @@ class Retargeter:
         self.model, self.meta = load_checkpoint(Path(folder), self.bundle)
         self.checkpoint = Path(folder)
         self.resolution = int(self.meta.model["resolution"])
-        loss_cfg = LossConfig(**OmegaConf.to_container(cfg.loss, resolve=True))
-        self.refine_cfg = RefineConfig(**OmegaConf.to_container(cfg.refine, resolve=True))
-        self.refiner = Refiner(self.model, self.bundle, loss_cfg, self.refine_cfg)
+        self.loss_cfg = typed_section(cfg.loss, LossConfig)
+        self.refine_cfg = typed_section(cfg.refine, RefineConfig)
+        self.refiner = Refiner(self.model, self.bundle, self.loss_cfg, self.refine_cfg)
         self.frontend = build_frontend(cfg)
         self.template = self.bundle.vertices.astype(np.float32)
 

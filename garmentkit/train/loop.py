@@ -23,6 +23,7 @@ from omegaconf import OmegaConf
 from torch.utils.data import DataLoader, Sampler
 from tqdm import tqdm
 
+from garmentkit.config_checks import typed_section
 from garmentkit import metrics
 from garmentkit.atomic import write_text_atomic
 from garmentkit.camera import Camera, project
@@ -106,8 +107,8 @@ class Trainer:
     def __init__(self, cfg, bundle: GarmentBundle, shards: ShardSet, progress: bool = True) -> None:
         self.cfg, self.bundle, self.progress = cfg, bundle, progress
         self.train_cfg = cfg.train
-        self.loss_cfg = LossConfig(**OmegaConf.to_container(cfg.loss, resolve=True))
-        self.model_cfg = ModelConfig(**OmegaConf.to_container(cfg.model, resolve=True))
+        self.loss_cfg = typed_section(cfg.loss, LossConfig)
+        self.model_cfg = typed_section(cfg.model, ModelConfig)
         self.rank, self.world = int(os.environ.get("RANK", 0)), int(os.environ.get("WORLD_SIZE", 1))
         self.device = _device(self.train_cfg.device)
         self.train_set, self.val_set = shards.split(self.train_cfg.validation_shards)
