@@ -1,9 +1,10 @@
 """Speed of ``retarget`` on this CPU: CRNet forward, the whole retarget of a photo in-process
-(detection, CRNet, refinement; export timed apart) and as a fresh ``garmentkit retarget`` process.
+(detection, CRNet, refinement; export timed apart), as a fresh ``garmentkit retarget`` process,
+and with ``--clip`` the frames per second of a video, refined and feed-forward.
 
-Usage: ``.venv/bin/python scripts/benchmark_retarget.py [PHOTO ...] [--garment tshirt] [--repeats 3]``
-(default photo: the embedded astronaut). Reports medians and the load average (the machine may be
-shared: run it when it is quiet).
+Usage: ``.venv/bin/python scripts/benchmark_retarget.py [PHOTO ...] [--garment tshirt] [--repeats 3]
+[--clip CLIP.mp4 [--frames 30]]`` (default photo: the embedded astronaut). Reports medians and the
+load average (the machine may be shared: run it when it is quiet).
 """
 
 import argparse
@@ -21,9 +22,10 @@ from garmentkit.config import load_config
 from garmentkit.frontend.image_io import load_image
 from garmentkit.paths import ASSETS_DIR
 from garmentkit.photo import as_batch, photo_arrays
-from garmentkit.retarget.config import ExportConfig
+from garmentkit.retarget.config import ExportConfig, VideoConfig
 from garmentkit.retarget.export import export
 from garmentkit.retarget.retargeter import Retargeter
+from garmentkit.retarget.video import Clip, VideoOptions, retarget_video
 
 
 def crnet_forward_ms(retargeter: Retargeter, photo) -> float:
@@ -39,13 +41,39 @@ def crnet_forward_ms(retargeter: Retargeter, photo) -> float:
     return 1000 * statistics.median(times)
 
 
+def video_speed(retargeter: Retargeter, clip_path: Path, frames: int) -> None:
+    """Frames per second, per-step medians and temporal stability of ``clip_path``, refined and not."""
+    clip = Clip.open(clip_path)
+    for refine in (True, False):
+        with tempfile.TemporaryDirectory() as tmp:
+            done = retarget_video(retargeter, clip, VideoConfig(max_frames=frames), Path(tmp) / "out", VideoOptions(refine=refine))
+        s = done.summary
+        records = [r for r in s["per_frame"] if r["skipped"] is None]
+        keys = [k for k in records[-1]["seconds"]]
+        parts = ", ".join(f"{k} {1000 * statistics.median(r['seconds'].get(k, 0.0) for r in records):.0f} ms" for k in keys)
+        passes = sorted({r.get("detection_pass", "?") for r in records})
+        b, a = s["mean_losses"]["before"], s["mean_losses"]["after"]
+        print(f"video {clip_path.name}, {s['frames']} frames, {'refined' if refine else 'feed-forward'}: "
+              f"{s['frames_per_second']:.2f} frames/s (per frame: {parts}); stability {s['temporal_stability']['canonical']['mean']:.3f}; "
+              f"L_c {b['Lc_pct']:.2f} -> {a['Lc_pct']:.2f} %, L_d {b['Ld_pct']:.2f} -> {a['Ld_pct']:.2f} %; detection passes {passes}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("photos", nargs="*", type=Path, default=[ASSETS_DIR / "astronaut.jpg"])
     parser.add_argument("--garment", default="tshirt")
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--clip", type=Path, help="also time this video clip (frames per second)")
+    parser.add_argument("--frames", type=int, default=30, help="frames of --clip to retarget")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a config override (repeatable)")
+    parser.add_argument("--video-only", action="store_true", help="time only --clip")
     args = parser.parse_args()
-    retargeter = Retargeter(load_config([f"garment={args.garment}"]))
+    retargeter = Retargeter(load_config([f"garment={args.garment}", *args.set]))
+    if args.clip is not None:
+        retargeter.run(load_image(args.photos[0]))  # warm-up
+        video_speed(retargeter, args.clip, args.frames)
+        if args.video_only:
+            return
     images = [load_image(p) for p in args.photos]
     print(f"CRNet forward: {crnet_forward_ms(retargeter, images[0]):.1f} ms (one image, {torch.get_num_threads()} threads)")
     retargeter.run(images[0])  # warm-up

@@ -3,6 +3,9 @@
 Framing (DESIGN.md section 3): the detector runs on the whole photo, then again on a square crop
 padded around the person (``detect.pass_padding``); the more confident result is kept. The network
 crop is the square around the person's box (seen keypoints and mask) times ``detect.crop_padding``.
+
+In a video, ``Frontend.follow`` runs one pass on the framing around the previous frame's person
+(what the second pass would use) and falls back to ``run`` when it finds nobody or somebody else.
 """
 
 import time
@@ -18,7 +21,7 @@ from garmentkit.errors import InputError
 from garmentkit.frontend.clothing import ClothingSegmenter, boundary_points
 from garmentkit.frontend.crop import CropTransform, square_around, transfer
 from garmentkit.frontend.detector import Detector
-from garmentkit.frontend.passes import PosePass, run_pass, same_person
+from garmentkit.frontend.passes import PosePass, moved_little, run_pass, same_person
 from garmentkit.frontend.people import find_people
 
 
@@ -48,6 +51,7 @@ class DetectionResult:
     scores: dict[str, float]
     clothing_source: str
     classes: list[str]
+    person_box: tuple[float, float, float, float]
     timings_ms: dict[str, float] = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
@@ -67,6 +71,7 @@ class DetectionResult:
                 for i, name in enumerate(KEYPOINT_NAMES)
             },
             "detection_pass": self.detection_pass,
+            "person_box": [round(v, 1) for v in self.person_box],
             "scores": self.scores,
             "clothing": {"source": self.clothing_source, "classes": self.classes},
             "mask_areas": {
@@ -77,6 +82,11 @@ class DetectionResult:
             "boundary_points": len(self.boundary),
             "timings_ms": {k: round(v, 1) for k, v in self.timings_ms.items()},
         }
+
+
+def _check_image(image: np.ndarray) -> None:
+    if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8 or min(image.shape[:2]) < 8:
+        raise InputError(f"expected an RGB uint8 image of at least 8 x 8 pixels, got {image.dtype} {image.shape}")
 
 
 def _shrink(values: np.ndarray, size: int) -> np.ndarray:
@@ -97,7 +107,7 @@ class Frontend:
         work, padding = self.settings.work_resolution, self.settings.pass_padding
         people = find_people(self.detector, image, work, padding)
         if box is not None:
-            found = run_pass(self.detector, image, square_around(tuple(box), padding, work))
+            found = run_pass(self.detector, image, self._framing(tuple(box)))
             if found is None:
                 raise InputError(f"no person found inside --box {','.join(f'{v:g}' for v in box)}")
             return found, people, None
@@ -107,7 +117,7 @@ class Frontend:
         if not 0 <= index < len(people):
             raise InputError(f"--person {index}: {len(people)} people seen (indices 0..{len(people) - 1}, largest first)")
         chosen = people[index]
-        found = chosen.found or run_pass(self.detector, image, square_around(chosen.box, padding, work))
+        found = chosen.found or run_pass(self.detector, image, self._framing(chosen.box))
         if found is None:
             raise InputError(f"person {index} was seen but their body could not be found; try --box")
         return found, people, index
@@ -115,8 +125,7 @@ class Frontend:
     def run(self, image: np.ndarray, classes: Sequence[str], mask: np.ndarray | None = None,
             person: int | None = None, box: Sequence[float] | None = None) -> DetectionResult:
         """Detect on an (H, W, 3) uint8 RGB ``image``; ``mask`` is a user's (H, W) bool clothing mask."""
-        if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8 or min(image.shape[:2]) < 8:
-            raise InputError(f"expected an RGB uint8 image of at least 8 x 8 pixels, got {image.dtype} {image.shape}")
+        _check_image(image)
         if mask is not None and mask.shape != image.shape[:2]:
             raise InputError(f"clothing mask is {mask.shape[1]}x{mask.shape[0]} but the image is {image.shape[1]}x{image.shape[0]}")
         timings: dict[str, float] = {}
@@ -126,13 +135,36 @@ class Frontend:
         tick = time.perf_counter()
         final, which, scores = first, "first", {"first": first.score}
         if self.settings.second_pass:
-            second = run_pass(self.detector, image, square_around(first.extent(), self.settings.pass_padding, self.settings.work_resolution))
+            second = run_pass(self.detector, image, self._framing(first.extent()))
             if second is not None and same_person(first, second):  # else it locked onto somebody else
                 scores["second"] = second.score
                 if second.score > first.score:
                     final, which = second, "second"
         timings["second_pass"] = (time.perf_counter() - tick) * 1000
+        return self._finish(image, classes, mask, final, [p.box for p in people], index, which, scores, timings, start)
 
+    def follow(self, image: np.ndarray, classes: Sequence[str], previous: DetectionResult, person: int | None = None,
+               box: Sequence[float] | None = None) -> DetectionResult:
+        """Detect in the next video frame from ``previous`` (the last frame's result): one pass on
+        the framing around its person; ``run(image, classes, None, person, box)`` when that finds
+        nobody or somebody else."""
+        _check_image(image)
+        start = time.perf_counter()
+        found = run_pass(self.detector, image, self._framing(previous.person_box))
+        if found is None or not moved_little(previous.keypoints, found.keypoints, previous.person_box):
+            return self.run(image, classes, None, person, box)
+        timings = {"followed_pass": (time.perf_counter() - start) * 1000}
+        return self._finish(image, classes, None, found, previous.people, previous.person_index, "followed",
+                            {"followed": found.score}, timings, start)
+
+    def _framing(self, person_box: tuple[float, float, float, float]) -> CropTransform:
+        """The detector's framing around a person's box (the second pass's)."""
+        return square_around(person_box, self.settings.pass_padding, self.settings.work_resolution)
+
+    def _finish(self, image: np.ndarray, classes: Sequence[str], mask: np.ndarray | None, final: PosePass,
+                people: list, index: int | None, which: str, scores: dict[str, float], timings: dict[str, float],
+                start: float) -> DetectionResult:
+        """The network crop and the person and clothing masks of the detection ``final``."""
         tick = time.perf_counter()
         resolution = self.settings.resolution
         crop = square_around(final.extent(), self.settings.crop_padding, resolution)
@@ -156,8 +188,8 @@ class Frontend:
             person_mask=work.paste(person_work, shape) > 0.5,
             clothing_mask=work.paste(cloth_work, shape) > 0.5,
             clothing_crop=cloth_crop, boundary=boundary_points(cloth_crop),
-            people=[p.box for p in people], person_index=index, detection_pass=which,
-            scores=scores, clothing_source=source, classes=list(classes),
+            people=people, person_index=index, detection_pass=which, scores=scores,
+            clothing_source=source, classes=list(classes), person_box=final.extent(),
         )
         timings["total"] = (time.perf_counter() - start) * 1000
         result.timings_ms = timings

@@ -57,12 +57,18 @@ SAME_PERSON = 0.25
 _TORSO = [KP[n] for n in ("left_shoulder", "right_shoulder", "left_hip", "right_hip")]
 
 
+def moved_little(keypoints: np.ndarray, other: np.ndarray, box: tuple[float, float, float, float]) -> bool:
+    """Whether two sets of keypoints (K, 2) belong to the person in ``box`` (the first set's
+    extent): their torso keypoints lie within ``SAME_PERSON`` of the box's size."""
+    x0, y0, x1, y1 = box
+    size = max(x1 - x0, y1 - y0, 1.0)
+    shift = np.linalg.norm(keypoints[_TORSO] - other[_TORSO], axis=1).mean()
+    return bool(shift < SAME_PERSON * size)
+
+
 def same_person(a: PosePass, b: PosePass) -> bool:
     """Whether two detections are of the same person (their torso keypoints agree)."""
-    x0, y0, x1, y1 = a.extent()
-    size = max(x1 - x0, y1 - y0, 1.0)
-    shift = np.linalg.norm(a.keypoints[_TORSO] - b.keypoints[_TORSO], axis=1).mean()
-    return bool(shift < SAME_PERSON * size)
+    return moved_little(a.keypoints, b.keypoints, a.extent())
 
 
 def run_pass(detector: Detector, image: np.ndarray, crop: CropTransform) -> PosePass | None:

@@ -13,7 +13,8 @@ class RefineConfig:
     with ``phase3_contact_weight``·L_c + L_d at ``phase3_lr_scale`` (camera, deformation) times
     their learning rates (the paper's 0.01 and 0.1). A phase ends when the loss changed by less than
     ``tolerance`` (relative) over ``patience`` iterations, or at its iteration cap; all phases
-    together stop at ``time_budget_s``. ``rigidity_weight`` keeps each edge's length near the
+    together stop at ``time_budget_s`` (``warm_time_budget_s`` and ``warm_iterations`` when warm-started
+    from the previous video frame). ``rigidity_weight`` keeps each edge's length near the
     feed-forward prediction's (squared relative change), so the garment cannot collapse or blow up;
     ``scale_prior_weight`` keeps the camera scale near the feed-forward one (squared log ratio), for
     photos where few contact regions are seen (an upper body: neck and shoulders only);
@@ -23,7 +24,7 @@ class RefineConfig:
 
     enabled: bool = True
     iterations: list[int] = values_field(60, 60, 80)  # caps of phases 1, 2, 3
-    warm_iterations: list[int] = values_field(10, 10, 20)  # caps when warm-started (the next video frame)
+    warm_iterations: list[int] = values_field(5, 5, 15)  # caps when warm-started (the next video frame)
     lr_camera: float = 2e-3  # Adam on the camera head
     lr_deformation: float = 1e-3  # Adam on the deformation head
     phase3_lr_scale: list[float] = values_field(0.01, 0.1)  # camera, deformation (paper)
@@ -35,6 +36,7 @@ class RefineConfig:
     tolerance: float = 1e-3
     patience: int = 5
     time_budget_s: float = 1.5
+    warm_time_budget_s: float = 0.25  # the budget of a warm-started frame (video: keeps >= 2 frames/s)
 
     def __post_init__(self) -> None:
         for name in ("iterations", "warm_iterations"):
@@ -49,7 +51,8 @@ class RefineConfig:
             require(getattr(self, name) >= 0, f"refine.{name}", "must be >= 0")
         require(0 <= self.tolerance < 1, "refine.tolerance", "must be in [0, 1)")
         require(self.patience >= 1, "refine.patience", "must be at least 1")
-        require(self.time_budget_s > 0, "refine.time_budget_s", "must be positive")
+        for name in ("time_budget_s", "warm_time_budget_s"):
+            require(getattr(self, name) > 0, f"refine.{name}", "must be positive")
 
 
 @dataclass

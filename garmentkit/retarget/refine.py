@@ -139,14 +139,15 @@ class Refiner:
         with torch.no_grad():  # the plausibility terms refer to CRNet's own prediction, so warm starts cannot drift
             own_delta, own_camera = Heads(self.model.deformation_head, self.model.camera_head)(features)
         fit = PhotoFit(features, targets, self._lengths(self.losses.template + own_delta), own_camera[:, 5], batch.get("outside"))
-        cfg, deadline = self.cfg, began + self.cfg.time_budget_s
+        cfg, warm = self.cfg, start is not None
+        deadline = began + (cfg.warm_time_budget_s if warm else cfg.time_budget_s)
         scale_c, scale_d = cfg.phase3_lr_scale
         phases = [([(heads.camera, cfg.lr_camera)], 1.0, 0.0),
                   ([(heads.deformation, cfg.lr_deformation)], 1.0, 0.0),
                   ([(heads.camera, cfg.lr_camera * scale_c), (heads.deformation, cfg.lr_deformation * scale_d)],
                    cfg.phase3_contact_weight, cfg.silhouette_weight)]
         iterations = []
-        caps = cfg.warm_iterations if start is not None else cfg.iterations
+        caps = cfg.warm_iterations if warm else cfg.iterations
         for (groups, contact_weight, silhouette_weight), cap in zip(phases, caps):
             iterations.append(self._phase(heads, fit, groups, contact_weight, silhouette_weight, cap, deadline)
                               if cfg.enabled else 0)

@@ -79,9 +79,13 @@ class Retargeter:
         self.template = self.bundle.vertices.astype(np.float32)
 
     def detect(self, image: np.ndarray, mask: np.ndarray | None = None, person: int | None = None,
-               box: Sequence[float] | None = None) -> DetectionResult:
-        """The front end on ``image`` with the garment's segmentation classes."""
-        return self.frontend.run(image, self.bundle.spec.segmentation_classes, mask=mask, person=person, box=box)
+               box: Sequence[float] | None = None, previous: DetectionResult | None = None) -> DetectionResult:
+        """The front end on ``image`` with the garment's segmentation classes; following the person
+        of ``previous`` (the last video frame's detection) when given."""
+        classes = self.bundle.spec.segmentation_classes
+        if previous is not None and mask is None:
+            return self.frontend.follow(image, classes, previous, person, box)
+        return self.frontend.run(image, classes, mask=mask, person=person, box=box)
 
     @torch.no_grad()
     def _feed_forward(self, batch: dict[str, torch.Tensor]) -> tuple[np.ndarray, np.ndarray]:
@@ -89,12 +93,14 @@ class Retargeter:
         return out.delta[0].numpy(), out.camera[0].numpy()
 
     def run(self, image: np.ndarray, mask: np.ndarray | None = None, person: int | None = None,
-            box: Sequence[float] | None = None, refine: bool = True, start: Heads | None = None) -> Retargeted:
-        """Retarget the garment onto the person in ``image`` (H, W, 3) uint8 RGB; ``start``: heads
-        to warm-start the refinement from (the previous video frame's)."""
+            box: Sequence[float] | None = None, refine: bool = True, previous: "Retargeted | None" = None) -> Retargeted:
+        """Retarget the garment onto the person in ``image`` (H, W, 3) uint8 RGB. ``previous``: the
+        last video frame's result, whose person is followed and whose refined heads warm-start this
+        frame's refinement."""
         seconds = {}
         tick = time.perf_counter()
-        detection = self.detect(image, mask, person, box)
+        detection = self.detect(image, mask, person, box, previous.detection if previous is not None else None)
+        start = previous.heads if previous is not None else None
         seconds["detect"] = time.perf_counter() - tick
         tick = time.perf_counter()
         batch = as_batch({**photo_arrays(detection, self.resolution), "outside": outside_distance(detection)})

@@ -1,8 +1,9 @@
 """Retarget a video clip frame by frame, each frame's refinement warm-started from the previous one's.
 
 Every ``video.every``-th frame (at most ``video.max_frames``) goes through ``Retargeter.run`` with
-``start=`` the previous frame's refined heads (the paper's warm start); a frame without a person is
-skipped and the next found frame starts cold. One folder is written atomically:
+``previous=`` the previous frame's result: its person is followed (one detector pass,
+``Frontend.follow``) and its refined heads warm-start the refinement (the paper's warm start); a
+frame without a person is skipped and the next found frame starts cold. One folder is written atomically:
 
 - ``overlay.mp4``: the garment drawn over each frame (skipped frames plain), at the clip's fps / stride;
 - ``frames/NNNNN.obj``: the garment in that frame's photo camera frame (``PhotoCamera.to_mesh_frame``),
@@ -32,7 +33,6 @@ from garmentkit.metrics import temporal_stability
 from garmentkit.retarget.config import VideoConfig
 from garmentkit.retarget.drawing import overlay, render_in_photo
 from garmentkit.retarget.export import check_output_folder
-from garmentkit.retarget.refine import Heads
 from garmentkit.retarget.retargeter import Retargeted, Retargeter
 
 VIDEO_SUFFIXES = frozenset({".mp4", ".avi", ".mov", ".mkv", ".webm"})
@@ -167,10 +167,10 @@ def count_frames(path: Path) -> int:
     return count
 
 
-def _retarget_frame(retargeter: Retargeter, rgb: np.ndarray, options: VideoOptions, start: Heads | None) -> Retargeted | str:
+def _retarget_frame(retargeter: Retargeter, rgb: np.ndarray, options: VideoOptions, previous: Retargeted | None) -> Retargeted | str:
     """The frame's result, or why it was skipped (the front end's message)."""
     try:
-        return retargeter.run(rgb, None, options.person, options.box, refine=options.refine, start=start)
+        return retargeter.run(rgb, None, options.person, options.box, refine=options.refine, previous=previous)
     except InputError as exc:
         return str(exc)
 
@@ -185,7 +185,8 @@ def _record(frame: int, clip_frame: int, result: Retargeted | str, warm: bool, s
     if isinstance(result, str):
         return {"frame": frame, "clip_frame": clip_frame, "skipped": result, "seconds": seconds}
     return {"frame": frame, "clip_frame": clip_frame, "skipped": None, "mesh": f"{FRAMES_DIR}/{frame:05d}.obj",
-            "warm_start": warm, "seconds": {**result.seconds, **seconds}, "before": result.before,
+            "warm_start": warm, "detection_pass": result.detection.detection_pass,
+            "seconds": {**result.seconds, **seconds}, "before": result.before,
             "after": result.after, "iterations": result.iterations}
 
 
@@ -203,12 +204,13 @@ def _run_frames(retargeter: Retargeter, clip: Clip, cfg: VideoConfig, options: V
     (staging / FRAMES_DIR).mkdir()
     size = overlay_size(clip.size, cfg.overlay_side)
     writer = _open_writer(staging / OVERLAY_FILE, clip.fps / cfg.every, size)
-    track, heads, began = Track(), None, time.perf_counter()
+    track, previous, began = Track(), None, time.perf_counter()
     try:
         for frame, (clip_frame, rgb) in enumerate(clip.frames(cfg.every, cfg.max_frames)):
             tick = time.perf_counter()
-            result = _retarget_frame(retargeter, rgb, options, heads)
-            warm, heads = heads is not None, None if isinstance(result, str) else result.heads
+            result = _retarget_frame(retargeter, rgb, options, previous)
+            warm = previous is not None and previous.heads is not None
+            previous = None if isinstance(result, str) else result
             drawing = time.perf_counter()
             if isinstance(result, str):
                 writer.write(cv2.cvtColor(cv2.resize(rgb, size, interpolation=cv2.INTER_AREA), cv2.COLOR_RGB2BGR))
