@@ -1,7 +1,8 @@
 """The front end in one call: photo -> people -> two-pass pose -> crop -> person and clothing masks.
 
 Framing (DESIGN.md section 3): the detector runs on the whole photo, then again on a square crop
-padded around the person (``detect.pass_padding``); the more confident result is kept. The network
+padded around the person (``detect.pass_padding``) when that crop zooms in (``detect.second_pass_zoom``);
+the more confident result is kept. The network
 crop is the square around the person's box (seen keypoints and mask) times ``detect.crop_padding``.
 
 In a video, ``Frontend.follow`` runs one pass on the framing around the previous frame's person
@@ -134,8 +135,9 @@ class Frontend:
         timings["people_and_first_pass"] = (time.perf_counter() - start) * 1000
         tick = time.perf_counter()
         final, which, scores = first, "first", {"first": first.score}
-        if self.settings.second_pass:
-            second = run_pass(self.detector, image, self._framing(first.extent()))
+        framing = self._framing(first.extent())
+        if self.settings.second_pass and framing.side <= self.settings.second_pass_zoom * first.crop.side:
+            second = run_pass(self.detector, image, framing)
             if second is not None and same_person(first, second):  # else it locked onto somebody else
                 scores["second"] = second.score
                 if second.score > first.score:
