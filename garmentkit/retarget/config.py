@@ -36,7 +36,7 @@ class RefineConfig:
     tolerance: float = 1e-3
     patience: int = 5
     time_budget_s: float = 1.5
-    warm_time_budget_s: float = 0.25  # the budget of a warm-started frame (video: keeps >= 2 frames/s)
+    warm_time_budget_s: float = 0.2  # the budget of a warm-started frame (video: keeps >= 2 frames/s)
 
     def __post_init__(self) -> None:
         for name in ("iterations", "warm_iterations"):
