@@ -21,6 +21,24 @@ def vertex_error_mm(predicted: torch.Tensor, true: torch.Tensor) -> torch.Tensor
     return (predicted - true).norm(dim=-1).mean(dim=1) * 1000.0
 
 
+def aligned_vertex_error_mm(predicted: torch.Tensor, true: torch.Tensor) -> torch.Tensor:
+    """(B,) mean 3D vertex distance (mm) after aligning each predicted garment (B, M, 3) to the true
+    one by translation and scale (least squares): the benchmark's 3D error, blind to the depth and
+    size a single photo cannot fix."""
+    p = predicted - predicted.mean(dim=1, keepdim=True)
+    t = true - true.mean(dim=1, keepdim=True)
+    scale = (p * t).sum(dim=(1, 2)) / (p * p).sum(dim=(1, 2)).clamp(min=1e-12)
+    return (scale[:, None, None] * p - t).norm(dim=-1).mean(dim=1) * 1000.0
+
+
+def silhouette_iou(predicted: torch.Tensor, true: torch.Tensor) -> torch.Tensor:
+    """(B,) intersection over union of boolean masks (B, H, W); 1 where both are empty."""
+    predicted, true = predicted.bool().flatten(1), true.bool().flatten(1)
+    union = (predicted | true).sum(dim=1)
+    inter = (predicted & true).sum(dim=1)
+    return torch.where(union > 0, inter / union.clamp(min=1), torch.ones_like(union, dtype=torch.float32))
+
+
 def camera_errors(predicted: torch.Tensor, true: torch.Tensor) -> dict[str, torch.Tensor]:
     """(B,) per-camera errors: yaw, pitch, roll (degrees, yaw wrapped), translation (crop units)
     and relative scale, for cameras (B, 6) in ``garmentkit.camera`` layout."""

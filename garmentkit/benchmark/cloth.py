@@ -1,0 +1,181 @@
+"""Physics cloth for the benchmark's ground truth: NVIDIA Newton's Style3D solver, on CPU through Warp.
+
+The training synthesis (``synth/solver.py``) shapes a garment by skinning, ARAP and collision
+projection: no gravity, no dynamics, no wrinkles. Benchmark garments get more physics, as real
+clothes do: the synthesis result on the posed body is the start, the template is the rest shape,
+and the cloth then falls and settles for ``ClothConfig.seconds`` under gravity with stretch and
+bending stiffness, friction and collisions against the body (a static triangle-mesh collider) and
+itself (vertex-face). So a body-fit baseline that recovers the training solver exactly still misses
+what the physics adds.
+
+Measured on the 2-core CPU (T-shirt, 5,038 vertices, 1 simulated second, 2 substeps): about 5 s per
+garment after Warp's one-off kernel compile (about 30 s the first time, cached in ~/.cache/warp).
+Warp runs CPU kernels on one thread.
+"""
+
+import contextlib
+import io
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import warp as wp
+
+from garmentkit.config_checks import require, values_field
+
+
+@dataclass
+class ClothConfig:
+    """Material and solver settings of the physics drape (cotton jersey by default)."""
+
+    seconds: float = 1.0  # simulated time; the T-shirt settles (mean speed ~4 mm/s) by 1 s
+    fps: int = 60
+    substeps: int = 2
+    iterations: int = 5  # Style3D non-linear iterations per substep
+    linear_iterations: int = 10  # PCG iterations of each global solve
+    density: float = 0.15  # kg/m²
+    stretch_stiffness: list[float] = values_field(1.0e3, 1.0e3, 1.0e2)  # weft, warp, shear (N/m)
+    bend_stiffness: list[float] = values_field(2.0e-5, 2.0e-5, 1.0e-5)  # weft, warp, shear
+    contact_stiffness: float = 5.0e3
+    contact_damping: float = 1.0e-5
+    friction: float = 0.3
+    particle_radius: float = 3.0e-3  # metres
+    contact_gap: float = 5.0e-3  # metres: body contacts are found this far out
+    push_out: float = 4.0e-3  # start vertices inside the body are first moved this far outside it
+
+    def __post_init__(self) -> None:
+        require(0 < self.seconds <= 10, "cloth.seconds", "must be in (0, 10] simulated seconds")
+        require(1 <= self.fps <= 1000 and 1 <= self.substeps <= 100, "cloth.fps", "fps and substeps must be positive")
+        require(self.iterations >= 1 and self.linear_iterations >= 1, "cloth.iterations", "must be at least 1")
+        require(self.density > 0, "cloth.density", "must be positive")
+        for name in ("stretch_stiffness", "bend_stiffness"):
+            values = getattr(self, name)
+            require(len(values) == 3 and all(v >= 0 for v in values), f"cloth.{name}", "must be three values >= 0")
+        require(self.contact_stiffness > 0 and self.friction >= 0, "cloth.contact_stiffness", "must be positive (friction >= 0)")
+        require(self.particle_radius > 0 and self.contact_gap > 0 and self.push_out >= 0, "cloth.particle_radius",
+                "radii and gaps must be positive")
+
+
+@dataclass
+class Drape:
+    """A simulated garment: ``vertices`` (M, 3), the share of its vertices inside the body before
+    and after, and the seconds it took."""
+
+    vertices: np.ndarray
+    inside_before: float
+    inside_after: float
+    seconds: float
+    info: dict = field(default_factory=dict)
+
+
+wp.config.log_level = wp.LOG_ERROR  # no "module loaded" lines, no "no CUDA driver" warning on CPU machines
+#: The benchmark's cloth runs on the CPU everywhere, so its ground truth is the same on every machine.
+DEVICE = "cpu"
+
+
+def _body_mesh(vertices: np.ndarray, faces: np.ndarray) -> wp.Mesh:
+    return wp.Mesh(points=wp.array(np.asarray(vertices, np.float32), dtype=wp.vec3, device=DEVICE),
+                   indices=wp.array(np.asarray(faces, np.int32).ravel(), dtype=wp.int32, device=DEVICE))
+
+
+@wp.kernel
+def _signed_distance(mesh: wp.uint64, points: wp.array(dtype=wp.vec3), reach: float, out: wp.array(dtype=float)):
+    i = wp.tid()
+    query = wp.mesh_query_point_sign_winding_number(mesh, points[i], reach)
+    out[i] = reach
+    if query.result:
+        closest = wp.mesh_eval_position(mesh, query.face, query.u, query.v)
+        out[i] = wp.length(points[i] - closest) * query.sign
+
+
+@wp.kernel
+def _push_out(mesh: wp.uint64, points: wp.array(dtype=wp.vec3), offset: float, out: wp.array(dtype=wp.vec3)):
+    i = wp.tid()
+    point = points[i]
+    out[i] = point
+    query = wp.mesh_query_point_sign_winding_number(mesh, point, 1.0)
+    if query.result and query.sign < 0.0:
+        closest = wp.mesh_eval_position(mesh, query.face, query.u, query.v)
+        out[i] = closest + wp.mesh_eval_face_normal(mesh, query.face) * offset
+
+
+def signed_distance(body_vertices: np.ndarray, body_faces: np.ndarray, points: np.ndarray, reach: float = 1.0) -> np.ndarray:
+    """(N,) signed distance (metres) of ``points`` to the closed body mesh: negative inside."""
+    mesh = _body_mesh(body_vertices, body_faces)
+    queries = wp.array(np.asarray(points, np.float32), dtype=wp.vec3, device=DEVICE)
+    out = wp.zeros(len(points), dtype=float, device=DEVICE)
+    wp.launch(_signed_distance, dim=len(points), inputs=[mesh.id, queries, reach, out], device=DEVICE)
+    return out.numpy().astype(np.float64)
+
+
+def _pushed_out(body_vertices: np.ndarray, body_faces: np.ndarray, points: np.ndarray, offset: float) -> np.ndarray:
+    mesh = _body_mesh(body_vertices, body_faces)
+    queries = wp.array(np.asarray(points, np.float32), dtype=wp.vec3, device=DEVICE)
+    out = wp.zeros_like(queries)
+    wp.launch(_push_out, dim=len(points), inputs=[mesh.id, queries, offset, out], device=DEVICE)
+    return out.numpy().astype(np.float64)
+
+
+def flat_panels(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Style3D's 2D rest shape ("sewing panels") when a garment has none: every triangle its own
+    flat panel with the 3D triangle's edge lengths, so stretch rests at the template and bending at flat.
+    Returns panel vertices (3F, 2) and panel faces (F, 3)."""
+    a, b, c = (vertices[faces[:, k]] for k in range(3))
+    first, second = b - a, c - a
+    length = np.linalg.norm(first, axis=1).clip(min=1e-12)
+    panels = np.zeros((len(faces), 3, 2))
+    panels[:, 1, 0] = length
+    panels[:, 2, 0] = (first * second).sum(axis=1) / length
+    panels[:, 2, 1] = np.linalg.norm(np.cross(first, second), axis=1) / length
+    return panels.reshape(-1, 2), np.arange(3 * len(faces)).reshape(-1, 3)
+
+
+def drape(rest: np.ndarray, start: np.ndarray, faces: np.ndarray, body_vertices: np.ndarray, body_faces: np.ndarray,
+          cfg: ClothConfig) -> Drape:
+    """Simulate the garment ``faces`` from ``start`` (M, 3) on the static posed body, with rest
+    shape ``rest`` (the template), for ``cfg.seconds``. Raises ``ValueError`` when the simulation
+    diverges (non-finite vertices)."""
+    import newton
+    from newton.solvers import SolverStyle3D, style3d
+
+    began = time.perf_counter()
+    body_vertices, body_faces = np.asarray(body_vertices, np.float32), np.asarray(body_faces, np.int32)
+    inside_before = float((signed_distance(body_vertices, body_faces, start) < 0).mean())
+    start = _pushed_out(body_vertices, body_faces, start, cfg.push_out) if cfg.push_out > 0 else np.asarray(start, np.float64)
+    panel_vertices, panel_faces = flat_panels(np.asarray(rest, np.float64), np.asarray(faces, np.int64))
+    with wp.ScopedDevice(DEVICE):
+        builder = newton.ModelBuilder(up_axis=newton.Axis.Z, gravity=(0.0, 0.0, -9.81))
+        SolverStyle3D.register_custom_attributes(builder)
+        style3d.add_cloth_mesh(
+            builder, pos=wp.vec3(0.0, 0.0, 0.0), rot=wp.quat_identity(), vel=wp.vec3(0.0, 0.0, 0.0),
+            panel_verts=panel_vertices.tolist(), panel_indices=panel_faces.ravel().tolist(),
+            vertices=start.tolist(), indices=np.asarray(faces, np.int64).ravel().tolist(), density=cfg.density, scale=1.0,
+            particle_radius=cfg.particle_radius, tri_aniso_ke=wp.vec3(*cfg.stretch_stiffness),
+            edge_aniso_ke=wp.vec3(*cfg.bend_stiffness))
+        contact = newton.ModelBuilder.ShapeConfig(ke=cfg.contact_stiffness, kd=cfg.contact_damping, mu=cfg.friction)
+        builder.add_shape_mesh(body=-1, mesh=newton.Mesh(body_vertices, body_faces.ravel()), cfg=contact)
+        model = builder.finalize()
+        model.soft_contact_ke, model.soft_contact_kd, model.soft_contact_mu = cfg.contact_stiffness, cfg.contact_damping, cfg.friction
+        with contextlib.redirect_stdout(io.StringIO()):  # it prints its precompute time
+            solver = SolverStyle3D(model, config=SolverStyle3D.Config(iterations=cfg.iterations, linear_iterations=cfg.linear_iterations))
+        # solver.collision carries the body contacts too: self-collision is limited to vertex-face by
+        # zeroing the edge-edge and untangling stiffnesses (3x slower on CPU with them)
+        solver.collision.radius = cfg.particle_radius
+        solver.collision.stiff_ee = solver.collision.stiff_ef = 0.0
+        pipeline = newton.CollisionPipeline(model, soft_contact_gap=cfg.contact_gap)
+        contacts = pipeline.contacts()
+        state, next_state, control = model.state(), model.state(), model.control()
+        solver.rebuild_bvh(state)
+        dt = 1.0 / cfg.fps / cfg.substeps
+        for _ in range(int(round(cfg.seconds * cfg.fps)) * cfg.substeps):
+            pipeline.collide(state, contacts)
+            state.clear_forces()
+            solver.step(state, next_state, control, contacts, dt)
+            state, next_state = next_state, state
+        wp.synchronize()
+        vertices = state.particle_q.numpy().astype(np.float64)
+        speed = float(np.linalg.norm(state.particle_qd.numpy(), axis=1).mean())
+    if not np.isfinite(vertices).all():
+        raise ValueError("the cloth simulation diverged (non-finite vertices); lower cloth.seconds or raise cloth.substeps")
+    inside_after = float((signed_distance(body_vertices, body_faces, vertices) < 0).mean())
+    return Drape(vertices, inside_before, inside_after, time.perf_counter() - began, {"final_mean_speed_m_s": speed})
