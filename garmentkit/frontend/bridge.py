@@ -8,6 +8,7 @@ painted shorts and a coloured garment, Lambert-shaded by ``render.raycast`` on a
 background, zoomed and shifted to frame the person from small to cut off.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import cv2
@@ -35,6 +36,8 @@ class SyntheticPhoto:
     person_mask: np.ndarray  # (H, S) bool body or garment
     garment_mask: np.ndarray  # (H, S) bool visible garment pixels
     sample: Sample  # the synthetic sample drawn (its arrays are in its own crop, before the zoom)
+    garment_vertices: np.ndarray  # (M, 3) the garment drawn (the sample's own unless ``render_photo(garment=...)``)
+    camera: np.ndarray  # (6,) the photo's camera (``garmentkit.camera`` layout, normalised photo coordinates)
 
 
 def background(rng: np.random.Generator, size: int) -> np.ndarray:
@@ -60,13 +63,16 @@ def _garment_colour(rng: np.random.Generator) -> tuple[float, float, float]:
 
 
 def render_photo(generator: SampleGenerator, rng: np.random.Generator, size: int = 512,
-                 zoom: tuple[float, float] = (0.75, 1.0), shift: float = 0.1) -> SyntheticPhoto:
+                 zoom: tuple[float, float] = (0.75, 1.0), shift: float = 0.1,
+                 garment: Callable[[Sample], np.ndarray] | None = None) -> SyntheticPhoto:
     """One photo of a fresh synthetic sample; its camera is zoomed by a draw from ``zoom`` (1 = the
     network crop's framing; below 1 the person is smaller) and moved up to ``shift`` off-centre.
     An upper-body sample's photo ends at its cut line (``Sample.cut``): the image is that many rows
-    high, as a waist-up photo is."""
+    high, as a waist-up photo is. ``garment`` gives the garment to draw (M, 3) for the sample (the
+    benchmark's physics drape); by default the synthesis result."""
     body, bundle = generator.body, generator.bundle
     sample = generator.generate([rng])[0]
+    worn = sample.garment_vertices if garment is None else np.asarray(garment(sample), np.float32)
     camera = Camera.from_vector(torch.from_numpy(sample.arrays["camera"])[None])
     factor = rng.uniform(*zoom)
     offset = torch.from_numpy(rng.uniform(-shift, shift, size=2)).float()
@@ -74,7 +80,7 @@ def render_photo(generator: SampleGenerator, rng: np.random.Generator, size: int
     painted = np.isin(body.vertex_parts[body.faces], [PART_NAMES.index(p) for p in SHORTS_PARTS]).all(axis=1)
     skin, shorts, cloth = SKIN_TONES[rng.integers(len(SKIN_TONES))], _garment_colour(rng), _garment_colour(rng)
     meshes = [Mesh(sample.body_vertices, body.faces[~painted], skin), Mesh(sample.body_vertices, body.faces[painted], shorts),
-              Mesh(sample.garment_vertices, bundle.faces, cloth)]
+              Mesh(worn, bundle.faces, cloth)]
     rotation = rotation_matrix(camera.euler)[0].numpy()
     origins, direction = weak_perspective_rays(rotation, float(camera.scale[0]), camera.translation[0].numpy(), size)
     hits = Scene(meshes).cast(origins, direction)
@@ -87,7 +93,8 @@ def render_photo(generator: SampleGenerator, rng: np.random.Generator, size: int
     rows = size
     if sample.cut is not None:  # the cut line in this photo's pixels: y scales and shifts like the camera
         rows = int(np.clip(round(float(to_pixels(torch.tensor(sample.cut * factor + float(offset[1])), size))), 8, size))
-    return SyntheticPhoto(image[:rows], keypoints, mesh_id[:rows] >= 0, mesh_id[:rows] == 2, sample)
+    return SyntheticPhoto(image[:rows], keypoints, mesh_id[:rows] >= 0, mesh_id[:rows] == 2, sample, worn,
+                          camera.as_vector()[0].numpy().astype(np.float32))
 
 
 @dataclass

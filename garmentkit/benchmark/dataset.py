@@ -1,0 +1,97 @@
+"""The benchmark's held-out photos: synthetic people wearing a physics-draped garment, exact truth.
+
+Photo ``i`` of a set is a pure function of ``(seed, i)``: a synthesis sample (body shape, pose,
+camera, framing from the synth samplers; never a training seed), its garment re-simulated by
+``benchmark.cloth.drape``, rendered as a photo by ``frontend.bridge.render_photo`` (skin tones,
+garment colours, backgrounds, zoom and shift; upper-body framings included), so the real detector
+runs on it. Each photo is written atomically as ``NNNNN.png`` (the image) and ``NNNNN.npz`` (the
+truth: the drawn garment, the synthesis garment it started from, the posed body, the photo camera,
+keypoints, person and garment masks); finished photos are kept, so an interrupted build resumes.
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from garmentkit.atomic import write_atomic, write_png
+from garmentkit.benchmark.cloth import ClothConfig, drape
+from garmentkit.config_checks import require
+from garmentkit.frontend.bridge import SyntheticPhoto, render_photo
+from garmentkit.synth.sample import SampleGenerator
+
+#: Seeds of benchmark photos start here: the synthesize stage draws shard seeds far below it.
+BENCHMARK_SEED = 9_000_000
+
+
+@dataclass
+class BenchmarkSetConfig:
+    """Which photos the set holds (fixed before any result is looked at)."""
+
+    num_images: int = 50
+    seed: int = BENCHMARK_SEED
+    size: int = 512  # photo side, pixels
+
+    def __post_init__(self) -> None:
+        require(1 <= self.num_images <= 100_000, "benchmark.num_images", "must be in 1..100000")
+        require(64 <= self.size <= 4096, "benchmark.size", "must be in 64..4096 pixels")
+
+
+@dataclass
+class BenchmarkPhoto:
+    """One photo of the set with its truth (see ``BenchmarkSet.load``)."""
+
+    image: np.ndarray
+    truth: dict[str, np.ndarray]
+
+
+def make_photo(generator: SampleGenerator, index: int, cfg: BenchmarkSetConfig, cloth: ClothConfig) -> tuple[SyntheticPhoto, np.ndarray]:
+    """Photo ``index`` of the set and the synthesis garment its physics drape started from."""
+    started: list[np.ndarray] = []
+
+    def simulate(sample) -> np.ndarray:
+        started.append(sample.garment_vertices)
+        return drape(generator.bundle.vertices, sample.garment_vertices, generator.bundle.faces, sample.body_vertices,
+                     generator.body.faces, cloth).vertices
+
+    photo = render_photo(generator, np.random.default_rng([cfg.seed, index]), size=cfg.size, garment=simulate)
+    return photo, started[0]
+
+
+class BenchmarkSet:
+    """The photos of one garment's benchmark set in ``folder``."""
+
+    def __init__(self, folder: Path, cfg: BenchmarkSetConfig) -> None:
+        self.folder, self.cfg = Path(folder), cfg
+
+    def paths(self, index: int) -> tuple[Path, Path]:
+        return self.folder / f"{index:05d}.png", self.folder / f"{index:05d}.npz"
+
+    def missing(self) -> list[int]:
+        """Indices of the photos not written yet."""
+        return [i for i in range(self.cfg.num_images) if not all(p.is_file() for p in self.paths(i))]
+
+    def build(self, generator: SampleGenerator, cloth: ClothConfig, on_photo=None) -> int:
+        """Write every missing photo (truth first, then the image, each atomically); returns how many were made."""
+        self.folder.mkdir(parents=True, exist_ok=True)
+        todo = self.missing()
+        for index in todo:
+            photo, synthesis = make_photo(generator, index, self.cfg, cloth)
+            image_path, truth_path = self.paths(index)
+            truth = {"garment_vertices": photo.garment_vertices, "synthesis_vertices": synthesis,
+                     "body_vertices": photo.sample.body_vertices, "camera": photo.camera, "keypoints": photo.keypoints,
+                     "person_mask": photo.person_mask, "garment_mask": photo.garment_mask,
+                     "cut": np.float32(np.nan if photo.sample.cut is None else photo.sample.cut)}
+            write_atomic(truth_path, lambda path: np.savez_compressed(path, **truth))
+            write_png(image_path, cv2.cvtColor(photo.image, cv2.COLOR_RGB2BGR))
+            if on_photo is not None:
+                on_photo(index)
+        return len(todo)
+
+    def load(self, index: int) -> BenchmarkPhoto:
+        image_path, truth_path = self.paths(index)
+        image = cv2.cvtColor(cv2.imread(str(image_path), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+        with np.load(truth_path) as data:
+            return BenchmarkPhoto(image, {key: data[key] for key in data.files})
+
