@@ -136,6 +136,10 @@ def _edit_spec(bundle_dir, **changes):
 )
 def test_broken_bundles_fail_in_one_line(bundle_dir, damage, message):
     damage(bundle_dir)
+    _assert_refused_in_one_line(bundle_dir, message)
+
+
+def _assert_refused_in_one_line(bundle_dir, message):
     with pytest.raises(BundleError) as info:
         load_bundle(bundle_dir)
     assert message in str(info.value)
@@ -167,10 +171,7 @@ def _edit_uv(bundle_dir, **arrays):
 )
 def test_broken_uv_maps_fail_in_one_line(uv_bundle_dir, damage, message):
     damage(uv_bundle_dir)
-    with pytest.raises(BundleError) as info:
-        load_bundle(uv_bundle_dir)
-    assert message in str(info.value)
-    assert "\n" not in str(info.value)
+    _assert_refused_in_one_line(uv_bundle_dir, message)
 
 
 def test_name_must_match_folder(bundle_dir, tmp_path):
