@@ -1,12 +1,12 @@
-"""The benchmark's physics cloth (Newton Style3D through Warp, on CPU): flat rest panels, the body's
-signed distance, and a short drape of a synthetic T-shirt sample that moves under gravity, stays out
-of the body and keeps its edge lengths."""
+"""The benchmark's physics cloth (Newton Style3D through Warp, on CPU): flat rest panels, and a
+short drape of a synthetic T-shirt sample that moves under gravity, stays out of the body and keeps
+its edge lengths."""
 
 import numpy as np
 import pytest
 import trimesh
 
-from garmentkit.benchmark.cloth import ClothConfig, drape, flat_panels, signed_distance
+from garmentkit.benchmark.cloth import ClothConfig, drape, flat_panels
 from garmentkit.components import sample_generator
 from garmentkit.config import load_config
 from garmentkit.errors import ConfigError
@@ -25,13 +25,6 @@ def test_flat_panels_keep_every_triangles_edge_lengths():
         flat = np.linalg.norm(panels[panel_faces[:, i]] - panels[panel_faces[:, j]], axis=1)
         solid = np.linalg.norm(mesh.vertices[mesh.faces[:, i]] - mesh.vertices[mesh.faces[:, j]], axis=1)
         assert np.allclose(flat, solid, atol=1e-9), k
-
-
-def test_signed_distance_is_negative_inside_and_exact_outside():
-    box = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
-    points = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.4], [0.0, 0.0, 0.8], [1.5, 0.0, 0.0]])
-    distance = signed_distance(np.asarray(box.vertices), np.asarray(box.faces), points)
-    assert np.allclose(distance, [-0.5, -0.1, 0.3, 1.0], atol=1e-5)
 
 
 def test_bad_cloth_settings_are_refused_by_name():

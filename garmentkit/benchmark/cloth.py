@@ -22,6 +22,7 @@ import numpy as np
 import warp as wp
 
 from garmentkit.config_checks import require, values_field
+from garmentkit.geometry import MeshQuery
 
 
 @dataclass
@@ -41,7 +42,7 @@ class ClothConfig:
     friction: float = 0.3
     particle_radius: float = 3.0e-3  # metres
     contact_gap: float = 5.0e-3  # metres: body contacts are found this far out
-    push_out: float = 4.0e-3  # start vertices inside the body are first moved this far outside it
+    push_out: float = 4.0e-3  # start vertices inside the body, or closer to it, are first moved this far outside
 
     def __post_init__(self) -> None:
         require(0 < self.seconds <= 10, "cloth.seconds", "must be in (0, 10] simulated seconds")
@@ -73,49 +74,6 @@ wp.config.log_level = wp.LOG_ERROR  # no "module loaded" lines, no "no CUDA driv
 DEVICE = "cpu"
 
 
-def _body_mesh(vertices: np.ndarray, faces: np.ndarray) -> wp.Mesh:
-    return wp.Mesh(points=wp.array(np.asarray(vertices, np.float32), dtype=wp.vec3, device=DEVICE),
-                   indices=wp.array(np.asarray(faces, np.int32).ravel(), dtype=wp.int32, device=DEVICE))
-
-
-@wp.kernel
-def _signed_distance(mesh: wp.uint64, points: wp.array(dtype=wp.vec3), reach: float, out: wp.array(dtype=float)):
-    i = wp.tid()
-    query = wp.mesh_query_point_sign_winding_number(mesh, points[i], reach)
-    out[i] = reach
-    if query.result:
-        closest = wp.mesh_eval_position(mesh, query.face, query.u, query.v)
-        out[i] = wp.length(points[i] - closest) * query.sign
-
-
-@wp.kernel
-def _push_out(mesh: wp.uint64, points: wp.array(dtype=wp.vec3), offset: float, out: wp.array(dtype=wp.vec3)):
-    i = wp.tid()
-    point = points[i]
-    out[i] = point
-    query = wp.mesh_query_point_sign_winding_number(mesh, point, 1.0)
-    if query.result and query.sign < 0.0:
-        closest = wp.mesh_eval_position(mesh, query.face, query.u, query.v)
-        out[i] = closest + wp.mesh_eval_face_normal(mesh, query.face) * offset
-
-
-def signed_distance(body_vertices: np.ndarray, body_faces: np.ndarray, points: np.ndarray, reach: float = 1.0) -> np.ndarray:
-    """(N,) signed distance (metres) of ``points`` to the closed body mesh: negative inside."""
-    mesh = _body_mesh(body_vertices, body_faces)
-    queries = wp.array(np.asarray(points, np.float32), dtype=wp.vec3, device=DEVICE)
-    out = wp.zeros(len(points), dtype=float, device=DEVICE)
-    wp.launch(_signed_distance, dim=len(points), inputs=[mesh.id, queries, reach, out], device=DEVICE)
-    return out.numpy().astype(np.float64)
-
-
-def _pushed_out(body_vertices: np.ndarray, body_faces: np.ndarray, points: np.ndarray, offset: float) -> np.ndarray:
-    mesh = _body_mesh(body_vertices, body_faces)
-    queries = wp.array(np.asarray(points, np.float32), dtype=wp.vec3, device=DEVICE)
-    out = wp.zeros_like(queries)
-    wp.launch(_push_out, dim=len(points), inputs=[mesh.id, queries, offset, out], device=DEVICE)
-    return out.numpy().astype(np.float64)
-
-
 def flat_panels(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Style3D's 2D rest shape ("sewing panels") when a garment has none: every triangle its own
     flat panel with the 3D triangle's edge lengths, so stretch rests at the template and bending at flat.
@@ -140,8 +98,9 @@ def drape(rest: np.ndarray, start: np.ndarray, faces: np.ndarray, body_vertices:
 
     began = time.perf_counter()
     body_vertices, body_faces = np.asarray(body_vertices, np.float32), np.asarray(body_faces, np.int32)
-    inside_before = float((signed_distance(body_vertices, body_faces, start) < 0).mean())
-    start = _pushed_out(body_vertices, body_faces, start, cfg.push_out) if cfg.push_out > 0 else np.asarray(start, np.float64)
+    body = MeshQuery(body_vertices, body_faces)
+    inside_before = float((body.signed_distance(start) < 0).mean())
+    start = np.asarray(body.push_outside(start, cfg.push_out) if cfg.push_out > 0 else start, np.float64)
     panel_vertices, panel_faces = flat_panels(np.asarray(rest, np.float64), np.asarray(faces, np.int64))
     with wp.ScopedDevice(DEVICE):
         builder = newton.ModelBuilder(up_axis=newton.Axis.Z, gravity=(0.0, 0.0, -9.81))
@@ -177,5 +136,5 @@ def drape(rest: np.ndarray, start: np.ndarray, faces: np.ndarray, body_vertices:
         speed = float(np.linalg.norm(state.particle_qd.numpy(), axis=1).mean())
     if not np.isfinite(vertices).all():
         raise ValueError("the cloth simulation diverged (non-finite vertices); lower cloth.seconds or raise cloth.substeps")
-    inside_after = float((signed_distance(body_vertices, body_faces, vertices) < 0).mean())
+    inside_after = float((body.signed_distance(vertices) < 0).mean())
     return Drape(vertices, inside_before, inside_after, time.perf_counter() - began, {"final_mean_speed_m_s": speed})

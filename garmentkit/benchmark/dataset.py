@@ -46,17 +46,15 @@ class BenchmarkPhoto:
     truth: dict[str, np.ndarray]
 
 
-def make_photo(generator: SampleGenerator, index: int, cfg: BenchmarkSetConfig, cloth: ClothConfig) -> tuple[SyntheticPhoto, np.ndarray]:
-    """Photo ``index`` of the set and the synthesis garment its physics drape started from."""
-    started: list[np.ndarray] = []
+def make_photo(generator: SampleGenerator, index: int, cfg: BenchmarkSetConfig, cloth: ClothConfig) -> SyntheticPhoto:
+    """Photo ``index`` of the set (its ``sample`` holds the synthesis garment the drape started from)."""
+    bundle = generator.bundle
 
     def simulate(sample) -> np.ndarray:
-        started.append(sample.garment_vertices)
-        return drape(generator.bundle.vertices, sample.garment_vertices, generator.bundle.faces, sample.body_vertices,
-                     generator.body.faces, cloth).vertices
+        return drape(bundle.vertices, sample.garment_vertices, bundle.faces, sample.body_vertices, generator.body.faces,
+                     cloth).vertices
 
-    photo = render_photo(generator, np.random.default_rng([cfg.seed, index]), size=cfg.size, garment=simulate)
-    return photo, started[0]
+    return render_photo(generator, np.random.default_rng([cfg.seed, index]), size=cfg.size, garment=simulate)
 
 
 class BenchmarkSet:
@@ -77,9 +75,9 @@ class BenchmarkSet:
         self.folder.mkdir(parents=True, exist_ok=True)
         todo = self.missing()
         for index in todo:
-            photo, synthesis = make_photo(generator, index, self.cfg, cloth)
+            photo = make_photo(generator, index, self.cfg, cloth)
             image_path, truth_path = self.paths(index)
-            truth = {"garment_vertices": photo.garment_vertices, "synthesis_vertices": synthesis,
+            truth = {"garment_vertices": photo.garment_vertices, "synthesis_vertices": photo.sample.garment_vertices,
                      "body_vertices": photo.sample.body_vertices, "camera": photo.camera, "keypoints": photo.keypoints,
                      "person_mask": photo.person_mask, "garment_mask": photo.garment_mask,
                      "cut": np.float32(np.nan if photo.sample.cut is None else photo.sample.cut)}

@@ -15,10 +15,6 @@ from garmentkit.model.crnet import CRNet
 from garmentkit.model.photo_losses import PhotoLosses, PhotoTargets
 from garmentkit.train.real import RealImages
 
-#: Normalised crop units to % of the crop side (the side spans 2 units).
-PERCENT_OF_CROP = 50.0
-
-
 @torch.no_grad()
 def real_photo_losses(model: CRNet, bundle: GarmentBundle, cfg, folder: Path, resolution: int, progress: bool = True) -> dict:
     """Mean and per-photo ``Lc_pct`` / ``Ld_pct`` of ``model`` on the photos in ``folder``."""
@@ -29,8 +25,6 @@ def real_photo_losses(model: CRNet, bundle: GarmentBundle, cfg, folder: Path, re
     for i, name in enumerate(photos.names):
         batch = photos.batch([i])
         out = model(batch["inputs"])
-        targets = PhotoTargets.of(batch)
-        per_photo[name] = {"Lc_pct": PERCENT_OF_CROP * float(losses.contact(out.delta, out.camera, targets)["loss"]),
-                           "Ld_pct": PERCENT_OF_CROP * float(losses.silhouette(out.delta, out.camera, targets)["loss"])}
+        per_photo[name] = losses.percent(out.delta, out.camera, PhotoTargets.of(batch))
     mean = {key: sum(p[key] for p in per_photo.values()) / len(per_photo) for key in ("Lc_pct", "Ld_pct")}
     return {"folder": str(folder), "photos": len(per_photo), "skipped": photos.skipped, **mean, "per_photo": per_photo}

@@ -17,6 +17,10 @@ from garmentkit.model.losses import ContactRegions, contact_loss, silhouette_los
 from garmentkit.model.silhouette import contour_vertices, hem_vertices
 
 
+#: Normalised crop units to % of the crop side (the side spans 2 units).
+PERCENT_OF_CROP = 50.0
+
+
 @dataclass
 class PhotoTargets:
     """A batch of photo targets in normalised crop coordinates: keypoints (B, K, 2) with their
@@ -56,3 +60,9 @@ class PhotoLosses:
         uv = project(vertices, Camera.from_vector(camera))
         contour = contour_vertices(vertices, self.faces, camera, self.hem)
         return silhouette_loss(uv, contour, targets.boundary, targets.boundary_valid, threshold=self.cfg.silhouette_threshold)
+
+    @torch.no_grad()
+    def percent(self, delta: torch.Tensor, camera: torch.Tensor, targets: PhotoTargets) -> dict[str, float]:
+        """``Lc_pct`` and ``Ld_pct``: both losses in % of the crop side, as reports give them."""
+        return {"Lc_pct": PERCENT_OF_CROP * float(self.contact(delta, camera, targets)["loss"]),
+                "Ld_pct": PERCENT_OF_CROP * float(self.silhouette(delta, camera, targets)["loss"])}

@@ -26,10 +26,6 @@ from garmentkit.model.crnet import CRNet
 from garmentkit.model.photo_losses import PhotoLosses, PhotoTargets
 from garmentkit.retarget.config import RefineConfig
 
-#: Normalised crop units to % of the crop side (the side spans 2 units).
-PERCENT_OF_CROP = 50.0
-
-
 @dataclass
 class Heads:
     """The two heads being refined (copies; the model is left as it is)."""
@@ -117,8 +113,7 @@ class Refiner:
         """L_c and L_d (% of the crop side) and the edge-length change from the template (%)."""
         with torch.no_grad():
             lengths = self._lengths(self.losses.template + delta)
-            return {"Lc_pct": PERCENT_OF_CROP * float(self.losses.contact(delta, camera, targets)["loss"]),
-                    "Ld_pct": PERCENT_OF_CROP * float(self.losses.silhouette(delta, camera, targets)["loss"]),
+            return {**self.losses.percent(delta, camera, targets),
                     "edge_change_pct": 100.0 * float((lengths / self.template_lengths - 1).abs().mean())}
 
     def run(self, batch: dict[str, torch.Tensor], start: Heads | None = None) -> Refinement:
