@@ -12,8 +12,9 @@ T = TypeVar("T")
 
 
 def typed_section(section: Any, cls: type[T]) -> T:
-    """A config section (``cfg.loss``, ``cfg.refine``...) as its dataclass ``cls``, whose checks run."""
-    return cls(**OmegaConf.to_container(section, resolve=True))
+    """A config section (``cfg.loss``, ``cfg.benchmark``...) as its dataclass ``cls`` (nested sections
+    as their dataclasses too), whose checks run."""
+    return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cls), section))
 
 
 def require(condition: bool, key: str, message: str) -> None:

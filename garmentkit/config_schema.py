@@ -7,6 +7,7 @@ one section. A value out of range raises ``ConfigError`` naming the key.
 
 from dataclasses import dataclass, field
 
+from garmentkit.benchmark.config import BenchmarkConfig
 from garmentkit.config_checks import require, require_spec, values_field
 from garmentkit.evaluate.config import EvaluateConfig
 from garmentkit.model.config import LossConfig, ModelConfig
@@ -251,3 +252,4 @@ class GarmentkitConfig:
     refine: RefineConfig = field(default_factory=RefineConfig)
     export: ExportConfig = field(default_factory=ExportConfig)
     video: VideoConfig = field(default_factory=VideoConfig)
+    benchmark: BenchmarkConfig = field(default_factory=BenchmarkConfig)

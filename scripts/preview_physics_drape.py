@@ -13,7 +13,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from garmentkit.benchmark.cloth import ClothConfig, drape
+from garmentkit.benchmark.cloth import drape
+from garmentkit.benchmark.config import ClothConfig
 from garmentkit.components import sample_generator
 from garmentkit.config import load_config
 from garmentkit.render.raycast import Mesh, render

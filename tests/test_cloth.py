@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from garmentkit.benchmark.cloth import ClothConfig, drape, flat_panels
+from garmentkit.benchmark.cloth import drape, flat_panels
+from garmentkit.benchmark.config import ClothConfig
 from garmentkit.components import sample_generator
 from garmentkit.config import load_config
 from garmentkit.errors import ConfigError

@@ -21,40 +21,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import warp as wp
 
-from garmentkit.config_checks import require, values_field
+from garmentkit.benchmark.config import ClothConfig
 from garmentkit.geometry import MeshQuery
-
-
-@dataclass
-class ClothConfig:
-    """Material and solver settings of the physics drape (cotton jersey by default)."""
-
-    seconds: float = 1.0  # simulated time; the T-shirt settles (mean speed ~4 mm/s) by 1 s
-    fps: int = 60
-    substeps: int = 2
-    iterations: int = 5  # Style3D non-linear iterations per substep
-    linear_iterations: int = 10  # PCG iterations of each global solve
-    density: float = 0.15  # kg/m²
-    stretch_stiffness: list[float] = values_field(1.0e3, 1.0e3, 1.0e2)  # weft, warp, shear (N/m)
-    bend_stiffness: list[float] = values_field(2.0e-5, 2.0e-5, 1.0e-5)  # weft, warp, shear
-    contact_stiffness: float = 5.0e3
-    contact_damping: float = 1.0e-5
-    friction: float = 0.3
-    particle_radius: float = 3.0e-3  # metres
-    contact_gap: float = 5.0e-3  # metres: body contacts are found this far out
-    push_out: float = 4.0e-3  # start vertices inside the body, or closer to it, are first moved this far outside
-
-    def __post_init__(self) -> None:
-        require(0 < self.seconds <= 10, "cloth.seconds", "must be in (0, 10] simulated seconds")
-        require(1 <= self.fps <= 1000 and 1 <= self.substeps <= 100, "cloth.fps", "fps and substeps must be positive")
-        require(self.iterations >= 1 and self.linear_iterations >= 1, "cloth.iterations", "must be at least 1")
-        require(self.density > 0, "cloth.density", "must be positive")
-        for name in ("stretch_stiffness", "bend_stiffness"):
-            values = getattr(self, name)
-            require(len(values) == 3 and all(v >= 0 for v in values), f"cloth.{name}", "must be three values >= 0")
-        require(self.contact_stiffness > 0 and self.friction >= 0, "cloth.contact_stiffness", "must be positive (friction >= 0)")
-        require(self.particle_radius > 0 and self.contact_gap > 0 and self.push_out >= 0, "cloth.particle_radius",
-                "radii and gaps must be positive")
 
 
 @dataclass

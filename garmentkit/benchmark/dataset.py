@@ -16,27 +16,10 @@ import cv2
 import numpy as np
 
 from garmentkit.atomic import write_atomic, write_png
-from garmentkit.benchmark.cloth import ClothConfig, drape
-from garmentkit.config_checks import require
+from garmentkit.benchmark.cloth import drape
+from garmentkit.benchmark.config import BenchmarkConfig
 from garmentkit.frontend.bridge import SyntheticPhoto, render_photo
 from garmentkit.synth.sample import SampleGenerator
-
-#: Seeds of benchmark photos start here: the synthesize stage draws shard seeds far below it.
-BENCHMARK_SEED = 9_000_000
-
-
-@dataclass
-class BenchmarkSetConfig:
-    """Which photos the set holds (fixed before any result is looked at)."""
-
-    num_images: int = 50
-    seed: int = BENCHMARK_SEED
-    size: int = 512  # photo side, pixels
-
-    def __post_init__(self) -> None:
-        require(1 <= self.num_images <= 100_000, "benchmark.num_images", "must be in 1..100000")
-        require(64 <= self.size <= 4096, "benchmark.size", "must be in 64..4096 pixels")
-
 
 @dataclass
 class BenchmarkPhoto:
@@ -46,13 +29,13 @@ class BenchmarkPhoto:
     truth: dict[str, np.ndarray]
 
 
-def make_photo(generator: SampleGenerator, index: int, cfg: BenchmarkSetConfig, cloth: ClothConfig) -> SyntheticPhoto:
+def make_photo(generator: SampleGenerator, index: int, cfg: BenchmarkConfig) -> SyntheticPhoto:
     """Photo ``index`` of the set (its ``sample`` holds the synthesis garment the drape started from)."""
     bundle = generator.bundle
 
     def simulate(sample) -> np.ndarray:
         return drape(bundle.vertices, sample.garment_vertices, bundle.faces, sample.body_vertices, generator.body.faces,
-                     cloth).vertices
+                     cfg.cloth).vertices
 
     return render_photo(generator, np.random.default_rng([cfg.seed, index]), size=cfg.size, garment=simulate)
 
@@ -60,7 +43,7 @@ def make_photo(generator: SampleGenerator, index: int, cfg: BenchmarkSetConfig, 
 class BenchmarkSet:
     """The photos of one garment's benchmark set in ``folder``."""
 
-    def __init__(self, folder: Path, cfg: BenchmarkSetConfig) -> None:
+    def __init__(self, folder: Path, cfg: BenchmarkConfig) -> None:
         self.folder, self.cfg = Path(folder), cfg
 
     def paths(self, index: int) -> tuple[Path, Path]:
@@ -70,12 +53,12 @@ class BenchmarkSet:
         """Indices of the photos not written yet."""
         return [i for i in range(self.cfg.num_images) if not all(p.is_file() for p in self.paths(i))]
 
-    def build(self, generator: SampleGenerator, cloth: ClothConfig, on_photo=None) -> int:
+    def build(self, generator: SampleGenerator, on_photo=None) -> int:
         """Write every missing photo (truth first, then the image, each atomically); returns how many were made."""
         self.folder.mkdir(parents=True, exist_ok=True)
         todo = self.missing()
         for index in todo:
-            photo = make_photo(generator, index, self.cfg, cloth)
+            photo = make_photo(generator, index, self.cfg)
             image_path, truth_path = self.paths(index)
             truth = {"garment_vertices": photo.garment_vertices, "synthesis_vertices": photo.sample.garment_vertices,
                      "body_vertices": photo.sample.body_vertices, "camera": photo.camera, "keypoints": photo.keypoints,

@@ -13,7 +13,6 @@ camera (its yaw covers the full circle), so the body, and so ``ΔM``, is always 
 
 import numpy as np
 import torch
-from scipy.spatial.transform import Rotation
 
 from garmentkit.body.model import BodyModel
 
@@ -29,9 +28,12 @@ ARM_MODE_DOFS = ("shoulder_raise", "shoulder_forward", "elbow_bend")
 LEG_DOFS = ("hip_forward", "hip_side", "hip_twist", "knee_bend")
 
 
-def axis_rotation(axis: np.ndarray, degrees: float) -> np.ndarray:
-    """(3, 3) rotation by ``degrees`` about ``axis`` (right-handed)."""
-    return Rotation.from_rotvec(np.radians(degrees) * np.asarray(axis) / np.linalg.norm(axis)).as_matrix()
+def axis_rotations(axis: np.ndarray, degrees: torch.Tensor) -> torch.Tensor:
+    """(B, 3, 3) rotations by ``degrees`` (B,) about ``axis`` (right-handed; Rodrigues, differentiable)."""
+    unit = np.asarray(axis, np.float64) / np.linalg.norm(axis)
+    cross = torch.tensor([[0.0, -unit[2], unit[1]], [unit[2], 0.0, -unit[0]], [-unit[1], unit[0], 0.0]], dtype=torch.float32)
+    theta = torch.deg2rad(degrees.float())[:, None, None]
+    return torch.eye(3) + theta.sin() * cross + (1.0 - theta.cos()) * (cross @ cross)
 
 
 def triangular(rng: np.random.Generator, spec: list[float]) -> float:
@@ -94,34 +96,40 @@ class PoseSampler:
         values["leg_mode"] = float(mode)
         return np.array([values[n] for n in self.angle_names], dtype=np.float32)
 
-    def _side(self, angles: dict[str, float], side: str) -> dict[int, np.ndarray]:
-        """Left-side-convention rotations of one side's bones, by bone index."""
+    def _side(self, angles: dict[str, torch.Tensor], side: str) -> dict[int, torch.Tensor]:
+        """Left-side-convention rotations (B, 3, 3) of one side's bones, by bone index."""
         a = {dof: angles[f"{side}_{dof}"] for dof in ARM_DOFS + LEG_DOFS}
-        shoulder = (axis_rotation(-_X, a["shoulder_forward"]) @ axis_rotation(-_Y, a["shoulder_raise"])
-                    @ axis_rotation(self._arm_axis, a["shoulder_twist"]))
-        hip = axis_rotation(-_X, a["hip_forward"]) @ axis_rotation(-_Y, a["hip_side"]) @ axis_rotation(self._thigh_axis, a["hip_twist"])
+        shoulder = (axis_rotations(-_X, a["shoulder_forward"]) @ axis_rotations(-_Y, a["shoulder_raise"])
+                    @ axis_rotations(self._arm_axis, a["shoulder_twist"]))
+        hip = (axis_rotations(-_X, a["hip_forward"]) @ axis_rotations(-_Y, a["hip_side"])
+               @ axis_rotations(self._thigh_axis, a["hip_twist"]))
         bone = {role: pair[0 if side == "left" else 1] for role, pair in self._rig.limbs.items()}
         return {
-            bone["clavicle"]: axis_rotation(-_Y, a["clavicle_raise"]),
+            bone["clavicle"]: axis_rotations(-_Y, a["clavicle_raise"]),
             bone["upperarm"]: shoulder,
-            bone["forearm"]: axis_rotation(self._elbow_axis, a["elbow_bend"]),
+            bone["forearm"]: axis_rotations(self._elbow_axis, a["elbow_bend"]),
             bone["thigh"]: hip,
-            bone["calf"]: axis_rotation(_X, a["knee_bend"]),
+            bone["calf"]: axis_rotations(_X, a["knee_bend"]),
         }
 
-    def transforms(self, angles: np.ndarray) -> torch.Tensor:
-        """(B, J, 4, 4) float32 pose parameters for (B, len(angle_names)) angle vectors."""
-        angles = np.atleast_2d(angles)
-        pose = np.tile(np.eye(4, dtype=np.float32), (len(angles), self.bone_count, 1, 1))
-        for b, row in enumerate(angles):
-            named = dict(zip(self.angle_names, row.tolist()))
-            for bones, prefix in ((self._rig.spine, "spine"), (self._rig.neck, "neck")):
-                for bone, share in bones.items():
-                    rot = (axis_rotation(_X, share * named[f"{prefix}_flexion"])
-                           @ axis_rotation(_Y, share * named[f"{prefix}_side"])
-                           @ axis_rotation(_Z, share * named[f"{prefix}_twist"]))
-                    pose[b, bone, :3, :3] = rot
-            for side in ("left", "right"):
-                for bone, rot in self._side(named, side).items():
-                    pose[b, bone, :3, :3] = rot if side == "left" else MIRROR @ rot @ MIRROR
-        return torch.from_numpy(pose)
+    def transforms(self, angles: np.ndarray | torch.Tensor) -> torch.Tensor:
+        """(B, J, 4, 4) float32 pose parameters for (B, len(angle_names)) angle vectors; differentiable
+        in the angles when they are a tensor (the benchmark's body fit optimises them)."""
+        angles = torch.as_tensor(angles, dtype=torch.float32)
+        angles = angles[None] if angles.ndim == 1 else angles
+        named = dict(zip(self.angle_names, angles.unbind(dim=1)))
+        rotations: dict[int, torch.Tensor] = {}
+        for bones, prefix in ((self._rig.spine, "spine"), (self._rig.neck, "neck")):
+            for bone, share in bones.items():
+                rotations[bone] = (axis_rotations(_X, share * named[f"{prefix}_flexion"])
+                                   @ axis_rotations(_Y, share * named[f"{prefix}_side"])
+                                   @ axis_rotations(_Z, share * named[f"{prefix}_twist"]))
+        mirror = torch.from_numpy(MIRROR).float()
+        for side in ("left", "right"):
+            for bone, rot in self._side(named, side).items():
+                rotations[bone] = rot if side == "left" else mirror @ rot @ mirror
+        eye = torch.eye(3).expand(len(angles), 3, 3)
+        blocks = torch.stack([rotations.get(b, eye) for b in range(self.bone_count)], dim=1)  # (B, J, 3, 3)
+        pose = torch.zeros(len(angles), self.bone_count, 4, 4)
+        pose[..., 3, 3] = 1.0
+        return torch.cat([torch.cat([blocks, pose[..., :3, 3:]], dim=-1), pose[..., 3:, :]], dim=-2)

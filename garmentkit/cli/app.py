@@ -20,10 +20,10 @@ app = typer.Typer(
 )
 
 def _register_commands() -> None:
-    from garmentkit.cli import add_garment, builtin_garments, detect, garments, pipeline, retarget, setup, stages, synthesize, train
+    from garmentkit.cli import add_garment, benchmark, builtin_garments, detect, garments, pipeline, retarget, setup, stages, synthesize, train
     from garmentkit.plugins.manager import plugin_manager
 
-    for module in (add_garment, builtin_garments, detect, garments, pipeline, retarget, setup, stages, synthesize, train):
+    for module in (add_garment, benchmark, builtin_garments, detect, garments, pipeline, retarget, setup, stages, synthesize, train):
         module.register(app)
     plugin_manager().hook.register_commands(cli=app)
 

@@ -30,6 +30,7 @@ _skin_clothing_segmenter = _lazy("garmentkit.frontend.clothing:SkinClothingSegme
 _synthesize_stage = _lazy("garmentkit.synth.stage:SynthesizeStage")
 _train_stage = _lazy("garmentkit.train.stage:TrainStage")
 _evaluate_stage = _lazy("garmentkit.evaluate.stage:EvaluateStage")
+_benchmark_stage = _lazy("garmentkit.benchmark.stage:BenchmarkStage")
 
 
 @hookimpl
@@ -50,3 +51,5 @@ def register_components(register: Callable[[ComponentSpec], None]) -> None:
                            "CRNet on the synthetic shards (+ real photos for L_c, L_d): checkpoint, metrics, loss curve (resumable)"))
     register(ComponentSpec("stage", "evaluate", _evaluate_stage,
                            "the trained run on held-out shards: 2D/3D/camera errors next to two baselines"))
+    register(ComponentSpec("stage", "benchmark", _benchmark_stage,
+                           "Table 1: CRNet ablations vs the anny body-fit baselines on physics-draped held-out photos"))

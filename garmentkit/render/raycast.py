@@ -57,6 +57,10 @@ class Hits:
     barycentric: np.ndarray  # (N, 2) float32 (b1, b2): the hit is (1 - b1 - b2) p0 + b1 p1 + b2 p2
 
 
+#: Visibility rays of surface points start this far towards the viewer (off their own surface), metres.
+VISIBILITY_OFFSET = 0.002
+
+
 class Scene:
     """Meshes to ray cast, all in one open3d BVH (one traversal per ray)."""
 
@@ -71,6 +75,12 @@ class Scene:
     def cast(self, origins: np.ndarray, direction: np.ndarray) -> Hits:
         """Cast rays from ``origins`` (N, 3) along ``direction`` ((3,) or (N, 3)): the first hit of each."""
         return self._first(origins, np.broadcast_to(np.asarray(direction, np.float32), origins.shape))
+
+    def unoccluded(self, points: np.ndarray, forward: np.ndarray, offset: float = VISIBILITY_OFFSET) -> np.ndarray:
+        """(N,) bool: points on the scene's surfaces that a viewer looking along ``forward`` (3,) sees
+        (a ray from each, started ``offset`` towards the viewer off its own surface, hits nothing)."""
+        forward = np.asarray(forward, np.float32)
+        return self.cast(np.asarray(points, np.float32) - forward * offset, -forward).mesh_id < 0
 
     def _first(self, origins: np.ndarray, directions: np.ndarray) -> Hits:
         """First hit of each ray on any mesh."""

@@ -97,11 +97,19 @@ class Retargeter:
         """Retarget the garment onto the person in ``image`` (H, W, 3) uint8 RGB. ``previous``: the
         last video frame's result, whose person is followed and whose refined heads warm-start this
         frame's refinement."""
-        seconds = {}
         tick = time.perf_counter()
         detection = self.detect(image, mask, person, box, previous.detection if previous is not None else None)
+        detect_seconds = time.perf_counter() - tick
+        result = self.fit(image, detection, refine, previous)
+        result.seconds = {"detect": detect_seconds, **result.seconds}
+        return result
+
+    def fit(self, image: np.ndarray, detection: DetectionResult, refine: bool = True,
+            previous: "Retargeted | None" = None) -> Retargeted:
+        """CRNet (and refinement) on a photo the front end has already seen: ``run`` without the
+        detection (the benchmark detects once and fits several methods)."""
+        seconds = {}
         start = previous.heads if previous is not None else None
-        seconds["detect"] = time.perf_counter() - tick
         tick = time.perf_counter()
         batch = as_batch({**photo_arrays(detection, self.resolution), "outside": outside_distance(detection)})
         delta, camera = self._feed_forward(batch)

@@ -48,10 +48,6 @@ from garmentkit.synth.body_surface import BodySurfaces
 from garmentkit.synth.samplers import CameraSampler
 from garmentkit.synth.solver import GarmentSolver
 
-#: Garment-vertex visibility rays start this far towards the camera (off their own surface).
-VISIBILITY_OFFSET = 0.002
-
-
 @dataclass
 class Sample:
     """The stored arrays of one sample, plus the 3D state they came from (for checks, previews)."""
@@ -142,12 +138,11 @@ class SampleGenerator:
         origins, forward = weak_perspective_rays(rotation_matrix(camera.euler)[0].numpy(), float(camera.scale[0]),
                                                  camera.translation[0].numpy(), resolution)
         mesh_id = scene.cast(origins, forward).mesh_id.reshape(resolution, resolution)
-        behind = scene.cast(garment - forward * VISIBILITY_OFFSET, -forward)
 
         uv = project(torch.from_numpy(np.concatenate([garment, selected]))[None], camera)[0]
         garment_uv, keypoint_uv = uv[: len(garment)].numpy(), uv[len(garment):].numpy()
         pixels = to_pixels(uv[len(garment):], resolution).numpy()
-        garment_visible = behind.mesh_id < 0
+        garment_visible = scene.unoccluded(garment, forward)
         if cut is not None:  # below the photo's edge: nothing seen (pixel rows by their centres)
             mesh_id[np.arange(resolution) + 0.5 >= cut_px] = -1
             garment_visible &= garment_uv[:, 1] < cut

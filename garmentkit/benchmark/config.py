@@ -1,0 +1,109 @@
+"""Typed config of ``garmentkit benchmark`` (the ``benchmark`` section): the held-out set, the
+physics that drapes its garments, the body-fit baseline and which methods run.
+
+Kept free of heavy imports (Warp, the body model): the config schema imports it at start-up.
+"""
+
+from dataclasses import dataclass, field
+
+from garmentkit.config_checks import require, values_field
+
+#: Seeds of benchmark photos start here: the synthesize stage draws shard seeds far below it.
+BENCHMARK_SEED = 9_000_000
+#: Every method the benchmark knows, in table order (``benchmark.methods`` picks among them).
+METHODS = ("bodyfit", "bodyfit+clothing", "crnet-synthetic", "crnet-synthetic+refine", "crnet-contact",
+           "crnet-contact+refine", "crnet-full", "crnet-full+refine")
+
+
+@dataclass
+class ClothConfig:
+    """Material and solver settings of the physics drape (cotton jersey by default)."""
+
+    seconds: float = 1.0  # simulated time; the T-shirt settles (mean speed ~4 mm/s) by 1 s
+    fps: int = 60
+    substeps: int = 2
+    iterations: int = 5  # Style3D non-linear iterations per substep
+    linear_iterations: int = 10  # PCG iterations of each global solve
+    density: float = 0.15  # kg/m²
+    stretch_stiffness: list[float] = values_field(1.0e3, 1.0e3, 1.0e2)  # weft, warp, shear (N/m)
+    bend_stiffness: list[float] = values_field(2.0e-5, 2.0e-5, 1.0e-5)  # weft, warp, shear
+    contact_stiffness: float = 5.0e3
+    contact_damping: float = 1.0e-5
+    friction: float = 0.3
+    particle_radius: float = 3.0e-3  # metres
+    contact_gap: float = 5.0e-3  # metres: body contacts are found this far out
+    push_out: float = 4.0e-3  # start vertices inside the body, or closer to it, are first moved this far outside
+
+    def __post_init__(self) -> None:
+        require(0 < self.seconds <= 10, "benchmark.cloth.seconds", "must be in (0, 10] simulated seconds")
+        require(1 <= self.fps <= 1000 and 1 <= self.substeps <= 100, "benchmark.cloth.fps", "fps and substeps must be positive")
+        require(self.iterations >= 1 and self.linear_iterations >= 1, "benchmark.cloth.iterations", "must be at least 1")
+        require(self.density > 0, "benchmark.cloth.density", "must be positive")
+        for name in ("stretch_stiffness", "bend_stiffness"):
+            values = getattr(self, name)
+            require(len(values) == 3 and all(v >= 0 for v in values), f"benchmark.cloth.{name}", "must be three values >= 0")
+        require(self.contact_stiffness > 0 and self.friction >= 0, "benchmark.cloth.contact_stiffness", "must be positive (friction >= 0)")
+        require(self.particle_radius > 0 and self.contact_gap > 0 and self.push_out >= 0, "benchmark.cloth.particle_radius",
+                "radii and gaps must be positive")
+
+
+@dataclass
+class BodyFitConfig:
+    """Iterations and weights of the fit (all energies in normalised crop units)."""
+
+    yaw_hypotheses: int = 8  # initial yaws, evenly spaced; the best two go on to the full fit
+    camera_iterations: int = 60
+    pose_iterations: int = 120
+    silhouette_iterations: int = 80
+    lr: float = 0.05
+    keypoint_sigma: float = 0.03  # detector noise, normalised crop units (the crop spans 2)
+    pose_prior_weight: float = 0.5
+    shape_prior_weight: float = 0.5
+    silhouette_weight: float = 1.0
+    silhouette_sigma: float = 0.02
+    body_points: int = 1500  # body vertices the silhouette terms use (evenly strided)
+    boundary_points: int = 300
+
+    def __post_init__(self) -> None:
+        require(self.yaw_hypotheses >= 1, "benchmark.bodyfit.yaw_hypotheses", "must be >= 1")
+        for name in ("camera_iterations", "pose_iterations", "silhouette_iterations"):
+            require(getattr(self, name) >= 0, f"benchmark.bodyfit.{name}", "must be >= 0")
+        for name in ("lr", "keypoint_sigma", "silhouette_sigma"):
+            require(getattr(self, name) > 0, f"benchmark.bodyfit.{name}", "must be > 0")
+
+
+@dataclass
+class AblationCheckpoints:
+    """The CRNet checkpoint folder of each training ablation (Table 1's columns). Empty for
+    ``synthetic``: the garment's registered or shipped checkpoint; empty for the others: that
+    ablation is left out of the table (say which folder with ``benchmark.checkpoints.contact=DIR``)."""
+
+    synthetic: str = ""
+    contact: str = ""
+    full: str = ""
+
+
+@dataclass
+class BenchmarkConfig:
+    """``garmentkit benchmark``: the set is fixed by (seed, num_images, size) before any result is seen."""
+
+    num_images: int = 50
+    seed: int = BENCHMARK_SEED
+    size: int = 512  # photo side, pixels
+    methods: list[str] = values_field(*METHODS)
+    checkpoints: AblationCheckpoints = field(default_factory=AblationCheckpoints)
+    # refinement runs to its iteration caps here, so results do not depend on the CPU's speed
+    refine_time_budget_s: float = 60.0
+    real_photos: str = ""  # a folder of real photos for the second table (no ground truth), e.g. ../shared/realdata
+    figure_photos: int = 4  # rows of the Fig. 7-like figure
+    dir: str = ""  # where sets and results live; empty: <output_dir>/benchmark
+    cloth: ClothConfig = field(default_factory=ClothConfig)
+    bodyfit: BodyFitConfig = field(default_factory=BodyFitConfig)
+
+    def __post_init__(self) -> None:
+        require(1 <= self.num_images <= 100_000, "benchmark.num_images", "must be in 1..100000")
+        require(64 <= self.size <= 4096, "benchmark.size", "must be in 64..4096 pixels")
+        unknown = [m for m in self.methods if m not in METHODS]
+        require(not unknown and len(self.methods) > 0, "benchmark.methods", f"must list some of {', '.join(METHODS)}")
+        require(self.refine_time_budget_s > 0, "benchmark.refine_time_budget_s", "must be positive")
+        require(0 <= self.figure_photos <= 20, "benchmark.figure_photos", "must be in 0..20")

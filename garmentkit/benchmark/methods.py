@@ -1,0 +1,114 @@
+"""The methods the benchmark compares, each turning one detected photo into a garment and a camera.
+
+Rows (``benchmark.config.METHODS``): ``bodyfit`` (anny fitted to the detection, the template
+skinned to it: the paper's SMPLify column), ``bodyfit+clothing`` (the synthesis solver on the
+fitted body: "SMPLify + clothing") and CRNet of each training ablation (``synthetic``, ``contact``,
+``full``), feed-forward and refined. Work two rows share runs once per photo (one body fit for both
+body-fit rows, one CRNet pass for an ablation's two rows); each row's seconds are its own path
+(detection excluded: every method starts from the same detection, timed apart).
+"""
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from omegaconf import OmegaConf
+
+from garmentkit.benchmark.bodyfit import BodyFitter, dress
+from garmentkit.benchmark.config import BenchmarkConfig
+from garmentkit.config_checks import typed_section
+from garmentkit.errors import InputError
+from garmentkit.frontend.detect import DetectionResult
+from garmentkit.retarget.retargeter import Retargeter
+from garmentkit.synth.sample import SampleGenerator
+from garmentkit.train.checkpoint import find_checkpoint
+
+REFINED = "+refine"
+BODY_FIT_ROWS = ("bodyfit", "bodyfit+clothing")
+
+
+@dataclass
+class MethodOutput:
+    """One method's garment on one photo: canonical vertices (M, 3), the camera on the detection crop (6,)."""
+
+    vertices: np.ndarray
+    camera: np.ndarray
+    seconds: float
+
+
+def ablation(method: str) -> str:
+    """The training ablation of a CRNet row (``crnet-full+refine`` -> ``full``)."""
+    return method.removeprefix("crnet-").removesuffix(REFINED)
+
+
+class Methods:
+    """The configured methods for one garment, built once for many photos."""
+
+    def __init__(self, cfg, generator: SampleGenerator) -> None:
+        self.cfg, self.generator = cfg, generator
+        self.bench: BenchmarkConfig = typed_section(cfg.benchmark, BenchmarkConfig)
+        self.checkpoints: dict[str, Path] = {}
+        self.unavailable: dict[str, str] = {}
+        for method in self.bench.methods:
+            if method in BODY_FIT_ROWS:
+                continue
+            name = ablation(method)
+            folder = getattr(self.bench.checkpoints, name) or (find_checkpoint(generator.bundle) if name == "synthetic" else None)
+            if folder is None:
+                self.unavailable[method] = (f"no train={name} checkpoint: train one (`garmentkit train garment="
+                                            f"{generator.bundle.name} train={name} train.real_images=DIR`) and pass "
+                                            f"benchmark.checkpoints.{name}=FOLDER")
+            elif not (Path(folder) / "model.safetensors").is_file():
+                raise InputError(f"benchmark.checkpoints.{name}: {folder} is not a checkpoint folder (no model.safetensors)")
+            else:
+                self.checkpoints[name] = Path(folder)
+        self.names = [m for m in self.bench.methods if m not in self.unavailable]
+        self._retargeters: dict[str, Retargeter] = {}
+        self._fitter: BodyFitter | None = None
+
+    def retargeter(self, name: str) -> Retargeter:
+        """The retargeter of ablation ``name``; refinement runs to its iteration caps (see
+        ``benchmark.refine_time_budget_s``)."""
+        if name not in self._retargeters:
+            cfg = OmegaConf.merge(self.cfg, {"refine": {"time_budget_s": self.bench.refine_time_budget_s}})
+            self._retargeters[name] = Retargeter(cfg, checkpoint=self.checkpoints[name])
+        return self._retargeters[name]
+
+    @property
+    def fitter(self) -> BodyFitter:
+        if self._fitter is None:
+            g = self.generator
+            self._fitter = BodyFitter(g.body, g.poses, g.synth.shape, self.bench.bodyfit)
+        return self._fitter
+
+    def key(self, method: str) -> dict:
+        """What a method's result depends on besides the photo (hashed into its results folder)."""
+        common = {"method": method, "detect": OmegaConf.to_container(self.cfg.detect, resolve=True)}
+        if method in BODY_FIT_ROWS:
+            return {**common, "bodyfit": OmegaConf.to_container(self.cfg.benchmark.bodyfit, resolve=True),
+                    "solver": OmegaConf.to_container(self.cfg.synth.solver, resolve=True), "body": self.cfg.body.model}
+        checkpoint = self.checkpoints[ablation(method)]
+        return {**common, "checkpoint": str(checkpoint.resolve()), "step_meta": (checkpoint / "checkpoint.json").read_text(),
+                "refine": OmegaConf.to_container(self.cfg.refine, resolve=True), "loss": OmegaConf.to_container(self.cfg.loss, resolve=True),
+                "refine_time_budget_s": self.bench.refine_time_budget_s}
+
+    def run(self, methods: list[str], image: np.ndarray, detection: DetectionResult) -> dict[str, MethodOutput]:
+        """The outputs of ``methods`` on one detected photo (shared work done once)."""
+        out: dict[str, MethodOutput] = {}
+        if any(m in BODY_FIT_ROWS for m in methods):
+            fit = self.fitter.fit(detection)
+            for row, garment in dress(self.generator.solver, fit).items():
+                vertices, seconds = garment
+                out[BODY_FIT_ROWS[0] if row == "skinned" else BODY_FIT_ROWS[1]] = MethodOutput(vertices, fit.camera, fit.seconds + seconds)
+        for name in dict.fromkeys(ablation(m) for m in methods if m not in BODY_FIT_ROWS):
+            refined_row, plain_row = f"crnet-{name}{REFINED}", f"crnet-{name}"
+            refine = refined_row in methods
+            tick = time.perf_counter()
+            result = self.retargeter(name).fit(image, detection, refine=refine)
+            total = time.perf_counter() - tick
+            crnet = result.seconds["crnet"]
+            out[plain_row] = MethodOutput(result.feed_forward["vertices"], result.feed_forward["camera"], crnet)
+            if refine:
+                out[refined_row] = MethodOutput(result.vertices, result.camera, total)
+        return {m: out[m] for m in methods}

@@ -1,0 +1,61 @@
+"""The benchmark's tables (Markdown and JSON, shaped like the paper's Table 1) and its Fig. 7-like figure."""
+
+import numpy as np
+
+from garmentkit.benchmark.results import StoredResult
+from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.retarget.drawing import overlay, render_in_photo
+
+#: Measures of each table: key, column title, digits.
+SYNTHETIC_MEASURES = (("error_2d_pct", "2D error %", 2), ("vertex_error_mm", "3D error mm", 1), ("silhouette_iou", "silhouette IoU", 3))
+REAL_MEASURES = (("Lc_px256", "L_c px (256 crop)", 2), ("clothing_iou", "IoU clothing mask", 3), ("inside_person", "inside person", 3))
+FIGURE_ROW_PX = 256
+
+
+def summarise(records: dict[str, list[dict]], measures) -> dict[str, dict]:
+    """Per method: photos scored, mean and std of each measure, mean seconds (method, and with detection)."""
+    out = {}
+    for method, rows in records.items():
+        found = [r for r in rows if r.get("detected")]
+        entry = {"photos": len(rows), "detected": len(found)}
+        for key, _, _ in measures:
+            values = np.array([r[key] for r in found], float)
+            entry[key] = {"mean": float(values.mean()) if len(values) else float("nan"),
+                          "std": float(values.std()) if len(values) else float("nan")}
+        entry["seconds"] = float(np.mean([r["seconds"] for r in found])) if found else float("nan")
+        entry["seconds_with_detection"] = float(np.mean([r["seconds"] + r["detect_s"] for r in found])) if found else float("nan")
+        out[method] = entry
+    return out
+
+
+def markdown_table(summary: dict[str, dict], measures, title: str) -> str:
+    """A Markdown table: one row per method, ``mean ± std`` per measure, seconds per image."""
+    header = "| method | " + " | ".join(t for _, t, _ in measures) + " | s / image (+ detection) |"
+    lines = [f"**{title}**", "", header, "|" + "---|" * (len(measures) + 2)]
+    for method, entry in summary.items():
+        cells = [f"{entry[k]['mean']:.{d}f} ± {entry[k]['std']:.{d}f}" for k, _, d in measures]
+        lines.append(f"| {method} | " + " | ".join(cells) + f" | {entry['seconds']:.2f} ({entry['seconds_with_detection']:.2f}) |")
+    return "\n".join(lines)
+
+
+def figure(images: list[np.ndarray], results: list[dict[str, StoredResult]], bundle: GarmentBundle) -> np.ndarray:
+    """RGB grid (Fig. 7): per photo the photo, then each method's garment over it, each panel fitted
+    into a ``FIGURE_ROW_PX`` square; a header names the columns."""
+    import cv2
+
+    side, rows = FIGURE_ROW_PX, []
+    for image, row in zip(images, results):
+        height, width = image.shape[:2]
+        scale = side / max(height, width)
+        size = (max(1, round(width * scale)), max(1, round(height * scale)))
+        panels = [cv2.resize(image, size, interpolation=cv2.INTER_AREA)]
+        for stored in row.values():
+            garment, mask = render_in_photo(stored.vertices, bundle, stored.camera, size)
+            panels.append(overlay(image, garment, mask, 0.75))
+        rows.append(np.concatenate([np.pad(p, ((0, side - p.shape[0]), (0, side - p.shape[1]), (0, 0)), constant_values=255)
+                                    for p in panels], axis=1))
+    grid = np.concatenate(rows)
+    header = np.full((28, grid.shape[1], 3), 255, np.uint8)
+    for i, label in enumerate(["photo", *results[0]]):
+        cv2.putText(header, label, (i * side + 6, 19), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (20, 20, 20), 1, cv2.LINE_AA)
+    return np.concatenate([header, grid])

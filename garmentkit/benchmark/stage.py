@@ -1,0 +1,112 @@
+"""The ``benchmark`` stage: every configured method on the garment's held-out set (and real photos).
+
+Builds the set (``benchmark.dataset``; resumable), detects each photo once and runs the methods
+that have no stored result for it (``benchmark.results``: killing the stage and running it again
+redoes nothing finished), then writes ``benchmark.md`` / ``benchmark.json`` (Table 1 shaped: mean
+± std per method, seconds per image) and ``benchmark.png`` (Fig. 7: each method's garment over the
+first photos) into ``<benchmark.dir or output_dir/benchmark>/<garment>/``.
+"""
+
+import json
+from pathlib import Path
+from typing import Any
+
+import cv2
+from omegaconf import OmegaConf
+from tqdm import tqdm
+
+from garmentkit.atomic import write_png, write_text_atomic
+from garmentkit.benchmark.config import BenchmarkConfig
+from garmentkit.benchmark.methods import Methods
+from garmentkit.benchmark.report import REAL_MEASURES, SYNTHETIC_MEASURES, figure, markdown_table, summarise
+from garmentkit.benchmark.results import MethodStore
+from garmentkit.benchmark.sources import RealSource, SyntheticSource
+from garmentkit.components import build_frontend, sample_generator
+from garmentkit.config_checks import typed_section
+from garmentkit.errors import InputError
+from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.stages import StageResult
+
+REPORT_MD, REPORT_JSON, FIGURE = "benchmark.md", "benchmark.json", "benchmark.png"
+
+
+def benchmark_root(cfg, bundle: GarmentBundle) -> Path:
+    """Where the garment's benchmark sets, results and reports live."""
+    return Path(cfg.benchmark.dir or Path(cfg.output_dir) / "benchmark") / bundle.name
+
+
+class BenchmarkStage:
+    """See the module docstring."""
+
+    def run(self, bundle: GarmentBundle, cfg: Any, progress: bool = True) -> StageResult:
+        bench = typed_section(cfg.benchmark, BenchmarkConfig)
+        cfg = OmegaConf.merge(cfg, {"garment": bundle.name})
+        root = benchmark_root(cfg, bundle)
+        generator = sample_generator(cfg)
+        methods = Methods(cfg, generator)
+        synthetic = SyntheticSource(cfg, generator, root)
+        with tqdm(total=len(synthetic.photos.missing()), desc=f"benchmark set {bundle.name}", unit="photo",
+                  disable=not progress, dynamic_ncols=True) as bar:
+            built = synthetic.photos.build(generator, on_photo=lambda _: bar.update())
+        frontend = build_frontend(cfg)
+        tables = {"synthetic": _evaluate(synthetic, methods, frontend, bundle, root / "results", progress)}
+        if bench.real_photos:
+            real = RealSource(Path(bench.real_photos), bundle, cfg)
+            tables["real"] = _evaluate(real, methods, frontend, bundle, root / "results", progress)
+
+        summary = {"garment": bundle.name, "set": synthetic.key, "num_images": bench.num_images, "built_photos": built,
+                   "unavailable": methods.unavailable,
+                   "synthetic": summarise(_records(synthetic, tables["synthetic"]), SYNTHETIC_MEASURES)}
+        title = (f"{bundle.name}: {bench.num_images} held-out benchmark photos (physics-draped, seed {bench.seed}, "
+                 f"set {synthetic.key}); {_detected(summary['synthetic'])} detected")
+        text = [markdown_table(summary["synthetic"], SYNTHETIC_MEASURES, title)]
+        if "real" in tables:
+            summary["real"] = summarise(_records(real, tables["real"]), REAL_MEASURES)
+            summary["real_folder"] = bench.real_photos
+            text.append(markdown_table(summary["real"], REAL_MEASURES,
+                                       f"real photos of {bench.real_photos} (no ground truth); {_detected(summary['real'])} detected"))
+        for method, reason in methods.unavailable.items():
+            text.append(f"- {method}: left out, {reason}")
+        root.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(root / REPORT_MD, "\n\n".join(text) + "\n")
+        write_text_atomic(root / REPORT_JSON, json.dumps(summary, indent=1) + "\n")
+        files = [root / REPORT_MD, root / REPORT_JSON]
+        stores = tables["synthetic"]
+        shown = [n for n in synthetic.names if all(s.load(n).record.get("detected") for s in stores.values())][:bench.figure_photos]
+        if shown:
+            grid = figure([synthetic.image(n) for n in shown], [{m: s.load(n, arrays=True) for m, s in stores.items()} for n in shown], bundle)
+            files.append(write_png(root / FIGURE, cv2.cvtColor(grid, cv2.COLOR_RGB2BGR)))
+        return StageResult(root, files, summary)
+
+
+def _detected(summary: dict[str, dict]) -> str:
+    entry = next(iter(summary.values()))
+    return f"{entry['detected']}/{entry['photos']}"
+
+
+def _evaluate(source, methods: Methods, frontend, bundle: GarmentBundle, results: Path, progress: bool) -> dict[str, MethodStore]:
+    """Each method's results on ``source``, after running what is missing."""
+    stores = {m: MethodStore(results, source.key, m, {**methods.key(m), "source": source.key}) for m in methods.names}
+    classes = bundle.spec.segmentation_classes
+    for name in tqdm(source.names, desc=f"benchmark {source.key}", unit="photo", disable=not progress, dynamic_ncols=True):
+        pending = [m for m in methods.names if not stores[m].done(name)]
+        if not pending:
+            continue
+        image = source.image(name)
+        try:
+            detection = frontend.run(image, classes)
+        except InputError as exc:
+            for m in pending:
+                stores[m].save(name, {"detected": False, "error": str(exc)})
+            continue
+        detect_s = sum(detection.timings_ms.values()) / 1000.0
+        outputs = methods.run(pending, image, detection)
+        for m, out in outputs.items():
+            record = {"detected": True, "seconds": out.seconds, "detect_s": detect_s,
+                      **source.score(name, detection, out.vertices, out.camera)}
+            stores[m].save(name, record, out.vertices, out.camera, detection.crop, detection.image_size)
+    return stores
+
+
+def _records(source, stores: dict[str, MethodStore]) -> dict[str, list[dict]]:
+    return {m: [store.load(n).record for n in source.names] for m, store in stores.items()}

@@ -1,0 +1,114 @@
+"""The benchmark: truth scoring, the body-fit baseline, and the stage (table, figure, resume)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from garmentkit.benchmark.bodyfit import BodyFitter, dress
+from garmentkit.benchmark.config import BenchmarkConfig, BodyFitConfig
+from garmentkit.benchmark.methods import Methods
+from garmentkit.benchmark.scoring import PhotoTruth
+from garmentkit.benchmark.stage import BenchmarkStage
+from garmentkit.components import build_frontend, load_garment, sample_generator
+from garmentkit.config import load_config
+from garmentkit.errors import ConfigError
+from garmentkit.frontend.bridge import render_photo
+from garmentkit.frontend.crop import CropTransform
+from garmentkit.retarget.photo_camera import PhotoCamera
+
+FULL_BODY = ["garment=tshirt", "synth.camera.yaw=[-45,45]", "synth.camera.upper_body_share=0"]
+
+
+@pytest.fixture(scope="module")
+def generator():
+    return sample_generator(load_config(FULL_BODY))
+
+
+def _truth(generator, photo) -> PhotoTruth:
+    height, width = photo.image.shape[:2]
+    arrays = {"garment_vertices": photo.garment_vertices, "camera": photo.camera, "body_vertices": photo.sample.body_vertices}
+    return PhotoTruth.of(arrays, (width, height), generator.bundle, generator.surfaces.raycast)
+
+
+def test_the_truth_scores_itself_perfectly_and_a_shift_by_its_size(generator):
+    photo = render_photo(generator, np.random.default_rng(3))
+    truth = _truth(generator, photo)
+    assert 0.3 < truth.visible.mean() < 0.8  # the back of the garment is hidden
+    # the true silhouette drawn alone covers the visible garment of the photo (the body hides some of it)
+    assert (truth.silhouette & photo.garment_mask).sum() / photo.garment_mask.sum() > 0.97
+    exact = truth.score(truth.vertices, truth.camera, generator.bundle)
+    assert exact["error_2d_pct"] < 1e-4 and exact["vertex_error_mm"] < 1e-3 and exact["silhouette_iou"] > 0.999
+    shift = 0.05 * truth.box[2]  # 5 % of the clothing box, to the right
+    moved = PhotoCamera(truth.camera.rotation, truth.camera.focal, truth.camera.principal + [shift, 0.0], truth.camera.image_size)
+    scores = truth.score(truth.vertices, moved, generator.bundle)
+    assert scores["error_2d_pct"] == pytest.approx(5.0, rel=1e-3)
+    assert scores["vertex_error_mm"] < 1e-3  # 3D is aligned: blind to where the camera puts it
+    assert 0.5 < scores["silhouette_iou"] < 0.95
+
+
+def test_bad_benchmark_values_are_refused_by_name():
+    with pytest.raises(ConfigError, match="benchmark.methods"):
+        BenchmarkConfig(methods=["crnet-magic"])
+    with pytest.raises(ConfigError, match="benchmark.bodyfit.lr"):
+        BodyFitConfig(lr=0.0)
+    with pytest.raises(ConfigError, match="benchmark.num_images"):
+        load_config(["benchmark.num_images=0"])
+
+
+def test_a_missing_ablation_is_left_out_with_the_command_that_makes_it(generator):
+    methods = Methods(load_config([*FULL_BODY, "benchmark.methods=[crnet-synthetic,crnet-full]"]), generator)
+    assert methods.names == ["crnet-synthetic"]
+    assert "train=full" in methods.unavailable["crnet-full"] and "benchmark.checkpoints.full" in methods.unavailable["crnet-full"]
+
+
+@pytest.mark.slow
+def test_the_body_fit_finds_the_rendered_body(generator):
+    cfg = load_config(FULL_BODY)
+    photo = render_photo(generator, np.random.default_rng(11), zoom=(0.9, 0.9), shift=0.0)
+    detection = build_frontend(cfg).run(photo.image, generator.bundle.spec.segmentation_classes)
+    fitter = BodyFitter(generator.body, generator.poses, generator.synth.shape, BodyFitConfig())
+    fit = fitter.fit(detection)
+    camera = PhotoCamera.of(fit.camera, detection.crop, detection.image_size)
+    true_camera = PhotoCamera.of(photo.camera, CropTransform(0, 0, 512, 512), (512, 512))
+    # the fitted body's surface lands on the rendered one: mean vertex distance in the photo, % of the person's height
+    ys = np.flatnonzero(photo.person_mask.any(axis=1))
+    offset = np.linalg.norm(camera.project(fit.vertices) - true_camera.project(photo.sample.body_vertices), axis=1)
+    assert offset.mean() / np.ptp(ys) < 0.04
+    garments = dress(generator.solver, fit)
+    truth = _truth(generator, photo)
+    template = truth.score(generator.bundle.vertices, camera, generator.bundle)  # the garment undeformed, same camera
+    for vertices, seconds in garments.values():
+        scores = truth.score(vertices, camera, generator.bundle)
+        assert scores["error_2d_pct"] < min(4.5, 0.75 * template["error_2d_pct"]) and scores["silhouette_iou"] > 0.7 and seconds < 5
+
+
+@pytest.mark.slow
+def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
+    overrides = ["garment=tshirt", f"benchmark.dir={tmp_path}", "benchmark.num_images=2", "benchmark.size=320",
+                 "benchmark.cloth.seconds=0.2", "benchmark.methods=[bodyfit,bodyfit+clothing,crnet-synthetic,crnet-synthetic+refine]",
+                 "benchmark.bodyfit.pose_iterations=40", "benchmark.bodyfit.silhouette_iterations=20", "refine.iterations=[5,5,5]"]
+    cfg = load_config(overrides)
+    result = BenchmarkStage().run(load_garment("tshirt"), cfg, progress=False)
+    report = json.loads((result.folder / "benchmark.json").read_text())
+    rows = report["synthetic"]
+    assert list(rows) == ["bodyfit", "bodyfit+clothing", "crnet-synthetic", "crnet-synthetic+refine"]
+    for entry in rows.values():
+        assert entry["photos"] == 2 and entry["detected"] >= 1
+        assert 0 < entry["error_2d_pct"]["mean"] < 30 and 0 < entry["silhouette_iou"]["mean"] <= 1
+        assert entry["seconds"] > 0
+    table = (result.folder / "benchmark.md").read_text()
+    assert "| crnet-synthetic+refine |" in table and "2D error %" in table
+    assert (result.folder / "benchmark.png").is_file()
+
+    # a rerun redoes nothing finished: no method runs; a lost result (a kill mid-photo) is redone alone
+    def refuse(self, methods, image, detection):
+        raise AssertionError(f"re-ran {methods}")
+
+    monkeypatch.setattr(Methods, "run", refuse)
+    again = BenchmarkStage().run(load_garment("tshirt"), cfg, progress=False)
+    assert json.loads((again.folder / "benchmark.json").read_text())["synthetic"] == rows
+    done = sorted((tmp_path / "tshirt" / "results").rglob("00001.json"))
+    done[0].unlink()
+    with pytest.raises(AssertionError, match=r"re-ran \['bodyfit'\]"):
+        BenchmarkStage().run(load_garment("tshirt"), cfg, progress=False)
