@@ -21,14 +21,29 @@ def vertex_error_mm(predicted: torch.Tensor, true: torch.Tensor) -> torch.Tensor
     return (predicted - true).norm(dim=-1).mean(dim=1) * 1000.0
 
 
-def aligned_vertex_error_mm(predicted: torch.Tensor, true: torch.Tensor) -> torch.Tensor:
-    """(B,) mean 3D vertex distance (mm) after aligning each predicted garment (B, M, 3) to the true
-    one by translation and scale (least squares): the benchmark's 3D error, blind to the depth and
-    size a single photo cannot fix."""
+def scale_aligned(predicted: torch.Tensor, true: torch.Tensor) -> torch.Tensor:
+    """(B, M, 3) each predicted garment moved and scaled onto the true one (least squares over
+    translation and scale), the alignment the benchmark's 3D measures are taken after."""
     p = predicted - predicted.mean(dim=1, keepdim=True)
     t = true - true.mean(dim=1, keepdim=True)
     scale = (p * t).sum(dim=(1, 2)) / (p * p).sum(dim=(1, 2)).clamp(min=1e-12)
-    return (scale[:, None, None] * p - t).norm(dim=-1).mean(dim=1) * 1000.0
+    return scale[:, None, None] * p + true.mean(dim=1, keepdim=True)
+
+
+def aligned_vertex_error_mm(predicted: torch.Tensor, true: torch.Tensor) -> torch.Tensor:
+    """(B,) mean 3D vertex distance (mm) after aligning each predicted garment (B, M, 3) to the true
+    one by translation and scale (``scale_aligned``): the benchmark's 3D error, blind to the depth
+    and size a single photo cannot fix."""
+    return (scale_aligned(predicted, true) - true).norm(dim=-1).mean(dim=1) * 1000.0
+
+
+def edge_change_pct(vertices: torch.Tensor, template: torch.Tensor, edges: torch.Tensor) -> torch.Tensor:
+    """(B,) mean relative change (%) of garments' (B, M, 3) edge lengths from the template's (M, 3);
+    ``edges`` (E, 2) vertex pairs: how much a garment was stretched or shrunk."""
+    def lengths(v: torch.Tensor) -> torch.Tensor:
+        return (v[..., edges[:, 0], :] - v[..., edges[:, 1], :]).norm(dim=-1).clamp(min=1e-9)
+
+    return 100.0 * (lengths(vertices) / lengths(template) - 1.0).abs().mean(dim=-1)
 
 
 def silhouette_iou(predicted: torch.Tensor, true: torch.Tensor) -> torch.Tensor:

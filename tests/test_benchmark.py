@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from garmentkit.benchmark.bodyfit import BodyFitter, dress
+from garmentkit.benchmark.clips import render_clip, true_stability
 from garmentkit.benchmark.config import BenchmarkConfig, BodyFitConfig
 from garmentkit.benchmark.methods import Methods
 from garmentkit.benchmark.scoring import PhotoTruth
@@ -47,6 +48,17 @@ def test_the_truth_scores_itself_perfectly_and_a_shift_by_its_size(generator):
     assert 0.5 < scores["silhouette_iou"] < 0.95
 
 
+def test_a_rendered_clip_moves_smoothly_and_is_reproducible(generator):
+    first = render_clip(generator, seed=5, index=0, count=5, size=192)
+    again = render_clip(generator, seed=5, index=0, count=5, size=192)
+    assert len(first.frames) == 5 and first.frames[0].shape == (192, 192, 3)
+    assert all(np.array_equal(a, b) for a, b in zip(first.frames, again.frames))
+    steps = np.linalg.norm(np.diff(first.garments, axis=0), axis=2).mean(axis=1)
+    assert (steps > 1e-4).all()  # it moves on every frame...
+    assert 1.0 <= true_stability(first) < 1.5  # ...smoothly: eased between two poses
+    assert not np.array_equal(first.frames[0], first.frames[-1])
+
+
 def test_bad_benchmark_values_are_refused_by_name():
     with pytest.raises(ConfigError, match="benchmark.methods"):
         BenchmarkConfig(methods=["crnet-magic"])
@@ -59,7 +71,8 @@ def test_bad_benchmark_values_are_refused_by_name():
 def test_a_missing_ablation_is_left_out_with_the_command_that_makes_it(generator):
     methods = Methods(load_config([*FULL_BODY, "benchmark.methods=[crnet-synthetic,crnet-full]"]), generator)
     assert methods.names == ["crnet-synthetic"]
-    assert "train=full" in methods.unavailable["crnet-full"] and "benchmark.checkpoints.full" in methods.unavailable["crnet-full"]
+    reason = methods.unavailable["crnet-full"]
+    assert "benchmark.train_images" in reason and "benchmark.checkpoints.full" in reason
 
 
 @pytest.mark.slow
@@ -87,7 +100,8 @@ def test_the_body_fit_finds_the_rendered_body(generator):
 def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
     overrides = ["garment=tshirt", f"benchmark.dir={tmp_path}", "benchmark.num_images=2", "benchmark.size=320",
                  "benchmark.cloth.seconds=0.2", "benchmark.methods=[bodyfit,bodyfit+clothing,crnet-synthetic,crnet-synthetic+refine]",
-                 "benchmark.bodyfit.pose_iterations=40", "benchmark.bodyfit.silhouette_iterations=20", "refine.iterations=[5,5,5]"]
+                 "benchmark.bodyfit.pose_iterations=40", "benchmark.bodyfit.silhouette_iterations=20", "refine.iterations=[5,5,5]",
+                 "benchmark.clips=1", "benchmark.clip_frames=4"]
     cfg = load_config(overrides)
     result = BenchmarkStage().run(load_garment("tshirt"), cfg, progress=False)
     report = json.loads((result.folder / "benchmark.json").read_text())
@@ -100,6 +114,10 @@ def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
     table = (result.folder / "benchmark.md").read_text()
     assert "| crnet-synthetic+refine |" in table and "2D error %" in table
     assert (result.folder / "benchmark.png").is_file()
+    clip = report["temporal_stability"]["rendered-00"]
+    assert list(clip) == ["crnet-synthetic", "crnet-synthetic+refine"]
+    assert all(row["retargeted"] >= 3 and row["stability"] >= 1.0 for row in clip.values())
+    assert "Temporal stability" in table and "| rendered-00 |" in table
 
     # a rerun redoes nothing finished: no method runs; a lost result (a kill mid-photo) is redone alone
     def refuse(self, methods, image, detection):

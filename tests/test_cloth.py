@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from garmentkit.benchmark.cloth import drape, flat_panels
+from garmentkit.benchmark.cloth import restore_collapsed, drape, flat_panels
 from garmentkit.benchmark.config import ClothConfig
 from garmentkit.components import sample_generator
 from garmentkit.config import load_config
@@ -48,3 +48,18 @@ def test_a_synthetic_tshirt_drapes_under_gravity_without_entering_the_body():
     edges, _ = undirected_edges(bundle.faces)
     stretch = _lengths(result.vertices, edges) / _lengths(bundle.vertices, edges)
     assert 0.7 < np.percentile(stretch, 1) and np.percentile(stretch, 99) < 1.4
+
+
+def test_a_triangle_the_push_out_collapses_is_put_back_so_newton_keeps_it():
+    # a body pushed two vertices of a sample onto one surface point (benchmark photo 34 did): Newton
+    # would silently drop that triangle and then fail on its edge count
+    mesh = trimesh.creation.icosphere(subdivisions=1)
+    rest = np.asarray(mesh.vertices)
+    faces = np.asarray(mesh.faces)
+    pushed = rest.copy()
+    i, j, _ = faces[0]
+    pushed[j] = pushed[i]
+    fixed = restore_collapsed(pushed, rest, faces, rest)
+    assert np.array_equal(fixed[faces[0]], rest[faces[0]])
+    untouched = np.setdiff1d(np.arange(len(rest)), faces[(faces == i).any(axis=1) | (faces == j).any(axis=1)].ravel())
+    assert np.array_equal(fixed[untouched], pushed[untouched])

@@ -56,6 +56,27 @@ def flat_panels(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np
     return panels.reshape(-1, 2), np.arange(3 * len(faces)).reshape(-1, 3)
 
 
+#: A start triangle smaller than this share of its rest area counts as collapsed (Newton drops those).
+COLLAPSED_AREA = 1e-3
+
+
+def _areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    v = np.asarray(vertices, np.float32)  # Newton checks the float32 particle positions
+    return np.linalg.norm(np.cross(v[faces[:, 1]] - v[faces[:, 0]], v[faces[:, 2]] - v[faces[:, 0]]), axis=1) / 2
+
+
+def restore_collapsed(pushed: np.ndarray, start: np.ndarray, faces: np.ndarray, rest: np.ndarray) -> np.ndarray:
+    """``pushed`` with the vertices of triangles the push-out collapsed (two vertices pushed onto one
+    surface point) put back where they started: the body contact pushes them out during the
+    simulation instead. Newton silently drops degenerate triangles and then fails on its edge count."""
+    faces = np.asarray(faces, np.int64)
+    collapsed = _areas(pushed, faces) < COLLAPSED_AREA * _areas(rest, faces)
+    out = pushed.copy()
+    corners = np.unique(faces[collapsed])
+    out[corners] = start[corners]
+    return out
+
+
 def drape(rest: np.ndarray, start: np.ndarray, faces: np.ndarray, body_vertices: np.ndarray, body_faces: np.ndarray,
           cfg: ClothConfig) -> Drape:
     """Simulate the garment ``faces`` from ``start`` (M, 3) on the static posed body, with rest
@@ -68,7 +89,9 @@ def drape(rest: np.ndarray, start: np.ndarray, faces: np.ndarray, body_vertices:
     body_vertices, body_faces = np.asarray(body_vertices, np.float32), np.asarray(body_faces, np.int32)
     body = MeshQuery(body_vertices, body_faces)
     inside_before = float((body.signed_distance(start) < 0).mean())
-    start = np.asarray(body.push_outside(start, cfg.push_out) if cfg.push_out > 0 else start, np.float64)
+    start = np.asarray(start, np.float64)
+    if cfg.push_out > 0:
+        start = restore_collapsed(np.asarray(body.push_outside(start, cfg.push_out), np.float64), start, faces, rest)
     panel_vertices, panel_faces = flat_panels(np.asarray(rest, np.float64), np.asarray(faces, np.int64))
     with wp.ScopedDevice(DEVICE):
         builder = newton.ModelBuilder(up_axis=newton.Axis.Z, gravity=(0.0, 0.0, -9.81))

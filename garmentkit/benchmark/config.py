@@ -10,6 +10,8 @@ from garmentkit.config_checks import require, values_field
 
 #: Seeds of benchmark photos start here: the synthesize stage draws shard seeds far below it.
 BENCHMARK_SEED = 9_000_000
+#: A development set for choosing settings (``benchmark.seed=8000000``): tune on it, never on the test seed.
+DEV_SEED = 8_000_000
 #: Every method the benchmark knows, in table order (``benchmark.methods`` picks among them).
 METHODS = ("bodyfit", "bodyfit+clothing", "crnet-synthetic", "crnet-synthetic+refine", "crnet-contact",
            "crnet-contact+refine", "crnet-full", "crnet-full+refine")
@@ -74,9 +76,9 @@ class BodyFitConfig:
 
 @dataclass
 class AblationCheckpoints:
-    """The CRNet checkpoint folder of each training ablation (Table 1's columns). Empty for
-    ``synthetic``: the garment's registered or shipped checkpoint; empty for the others: that
-    ablation is left out of the table (say which folder with ``benchmark.checkpoints.contact=DIR``)."""
+    """The CRNet checkpoint folder of each training ablation (Table 1's columns). An empty one is
+    fine-tuned by the benchmark when ``benchmark.train_images`` is set (``benchmark.ablations``); else
+    ``synthetic`` is the garment's registered or shipped checkpoint and the others are left out."""
 
     synthetic: str = ""
     contact: str = ""
@@ -92,10 +94,16 @@ class BenchmarkConfig:
     size: int = 512  # photo side, pixels
     methods: list[str] = values_field(*METHODS)
     checkpoints: AblationCheckpoints = field(default_factory=AblationCheckpoints)
+    train_images: str = ""  # real photos the ablations fine-tune L_c / L_d on, e.g. ../shared/realdata-train/images
+    ablation_steps: int = 600  # fine-tune steps of each ablation from the garment's checkpoint
+    ablation_lr: float = 3e-4
     # refinement runs to its iteration caps here, so results do not depend on the CPU's speed
     refine_time_budget_s: float = 60.0
     real_photos: str = ""  # a folder of real photos for the second table (no ground truth), e.g. ../shared/realdata
     figure_photos: int = 4  # rows of the Fig. 7-like figure
+    clips: int = 3  # rendered motion clips for temporal stability (Eq. 9)
+    clip_frames: int = 30  # frames per clip (and the most taken from real_clip)
+    real_clip: str = ""  # a real video for temporal stability, e.g. ../shared/realdata-train/video/musepose_dance.mp4
     dir: str = ""  # where sets and results live; empty: <output_dir>/benchmark
     cloth: ClothConfig = field(default_factory=ClothConfig)
     bodyfit: BodyFitConfig = field(default_factory=BodyFitConfig)
@@ -105,5 +113,8 @@ class BenchmarkConfig:
         require(64 <= self.size <= 4096, "benchmark.size", "must be in 64..4096 pixels")
         unknown = [m for m in self.methods if m not in METHODS]
         require(not unknown and len(self.methods) > 0, "benchmark.methods", f"must list some of {', '.join(METHODS)}")
+        require(self.ablation_steps >= 1 and self.ablation_lr > 0, "benchmark.ablation_steps", "steps and lr must be positive")
         require(self.refine_time_budget_s > 0, "benchmark.refine_time_budget_s", "must be positive")
         require(0 <= self.figure_photos <= 20, "benchmark.figure_photos", "must be in 0..20")
+        require(0 <= self.clips <= 100, "benchmark.clips", "must be in 0..100")
+        require(3 <= self.clip_frames <= 1000, "benchmark.clip_frames", "must be in 3..1000 (Eq. 9 needs 3 frames)")

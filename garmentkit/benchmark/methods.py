@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import OmegaConf
 
+from garmentkit.benchmark.ablations import fine_tune
 from garmentkit.benchmark.bodyfit import BodyFitter, dress
 from garmentkit.benchmark.config import BenchmarkConfig
 from garmentkit.config_checks import typed_section
@@ -45,20 +46,24 @@ def ablation(method: str) -> str:
 class Methods:
     """The configured methods for one garment, built once for many photos."""
 
-    def __init__(self, cfg, generator: SampleGenerator) -> None:
+    def __init__(self, cfg, generator: SampleGenerator, progress: bool = True) -> None:
         self.cfg, self.generator = cfg, generator
         self.bench: BenchmarkConfig = typed_section(cfg.benchmark, BenchmarkConfig)
         self.checkpoints: dict[str, Path] = {}
         self.unavailable: dict[str, str] = {}
+        bundle = generator.bundle
         for method in self.bench.methods:
-            if method in BODY_FIT_ROWS:
-                continue
             name = ablation(method)
-            folder = getattr(self.bench.checkpoints, name) or (find_checkpoint(generator.bundle) if name == "synthetic" else None)
-            if folder is None:
-                self.unavailable[method] = (f"no train={name} checkpoint: train one (`garmentkit train garment="
-                                            f"{generator.bundle.name} train={name} train.real_images=DIR`) and pass "
-                                            f"benchmark.checkpoints.{name}=FOLDER")
+            if method in BODY_FIT_ROWS or name in self.checkpoints:
+                continue
+            folder = getattr(self.bench.checkpoints, name)
+            if not folder and self.bench.train_images:
+                folder = fine_tune(cfg, bundle, self.bench, name, progress)
+            elif not folder and name == "synthetic":
+                folder = find_checkpoint(bundle)
+            if not folder:
+                self.unavailable[method] = (f"no train={name} checkpoint: give real photos to fine-tune it on "
+                                            f"(benchmark.train_images=DIR) or a folder (benchmark.checkpoints.{name}=DIR)")
             elif not (Path(folder) / "model.safetensors").is_file():
                 raise InputError(f"benchmark.checkpoints.{name}: {folder} is not a checkpoint folder (no model.safetensors)")
             else:
@@ -71,9 +76,15 @@ class Methods:
         """The retargeter of ablation ``name``; refinement runs to its iteration caps (see
         ``benchmark.refine_time_budget_s``)."""
         if name not in self._retargeters:
-            cfg = OmegaConf.merge(self.cfg, {"refine": {"time_budget_s": self.bench.refine_time_budget_s}})
+            budget = self.bench.refine_time_budget_s
+            cfg = OmegaConf.merge(self.cfg, {"refine": {"time_budget_s": budget, "warm_time_budget_s": budget}})
             self._retargeters[name] = Retargeter(cfg, checkpoint=self.checkpoints[name])
         return self._retargeters[name]
+
+    def main_ablation(self) -> str | None:
+        """The most complete CRNet ablation available (``full`` before ``contact`` before ``synthetic``):
+        the one temporal stability is measured with."""
+        return next((name for name in ("full", "contact", "synthetic") if name in self.checkpoints), None)
 
     @property
     def fitter(self) -> BodyFitter:

@@ -7,7 +7,8 @@ from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.retarget.drawing import overlay, render_in_photo
 
 #: Measures of each table: key, column title, digits.
-SYNTHETIC_MEASURES = (("error_2d_pct", "2D error %", 2), ("vertex_error_mm", "3D error mm", 1), ("silhouette_iou", "silhouette IoU", 3))
+SYNTHETIC_MEASURES = (("error_2d_pct", "2D error %", 2), ("vertex_error_mm", "3D error mm", 1), ("silhouette_iou", "silhouette IoU", 3),
+                      ("penetration_pct", "in body %", 1), ("edge_change_pct", "edge change %", 1))
 REAL_MEASURES = (("Lc_px256", "L_c px (256 crop)", 2), ("clothing_iou", "IoU clothing mask", 3), ("inside_person", "inside person", 3))
 FIGURE_ROW_PX = 256
 
@@ -39,8 +40,8 @@ def markdown_table(summary: dict[str, dict], measures, title: str) -> str:
 
 
 def figure(images: list[np.ndarray], results: list[dict[str, StoredResult]], bundle: GarmentBundle) -> np.ndarray:
-    """RGB grid (Fig. 7): per photo the photo, then each method's garment over it, each panel fitted
-    into a ``FIGURE_ROW_PX`` square; a header names the columns."""
+    """RGB grid (Fig. 7): per photo the photo, then each garment of ``results`` (the truth first)
+    over it, each panel fitted into a ``FIGURE_ROW_PX`` square; a header names the columns."""
     import cv2
 
     side, rows = FIGURE_ROW_PX, []
@@ -59,3 +60,32 @@ def figure(images: list[np.ndarray], results: list[dict[str, StoredResult]], bun
     for i, label in enumerate(["photo", *results[0]]):
         cv2.putText(header, label, (i * side + 6, 19), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (20, 20, 20), 1, cv2.LINE_AA)
     return np.concatenate([header, grid])
+
+
+def stability_table(clips: dict[str, dict[str, dict]], paper: float) -> str:
+    """Markdown: Eq. 9 per clip for each measured method (and the truth), frames per second."""
+    methods = list(next(iter(clips.values())))
+    lines = [f"**Temporal stability (paper Eq. 9, lower bound 1; the paper reports {paper} with refinement)**", "",
+             "| clip | truth | " + " | ".join(methods) + " | frames/s (" + " / ".join(methods) + ") |",
+             "|" + "---|" * (len(methods) + 3)]
+
+    def value(v) -> str:
+        return "–" if v is None else f"{v:.2f}"
+
+    for clip, rows in clips.items():
+        truth = next(iter(rows.values()))["truth_stability"]
+        cells = [value(rows[m]["stability"]) for m in methods]
+        speeds = " / ".join(f"{rows[m]['frames_per_second']:.1f}" for m in methods)
+        lines.append(f"| {clip} | {value(truth)} | " + " | ".join(cells) + f" | {speeds} |")
+    return "\n".join(lines)
+
+
+def speed_line(summary: dict[str, dict], method: str, baseline: str = "bodyfit+clothing") -> str:
+    """How many times faster per image ``method`` is than ``baseline`` (detection included and not)."""
+    if method not in summary or baseline not in summary:
+        return ""
+    ours, theirs = summary[method], summary[baseline]
+    return (f"{method} is {theirs['seconds'] / ours['seconds']:.1f}x faster per image than {baseline} "
+            f"({ours['seconds']:.2f} s vs {theirs['seconds']:.2f} s; with the shared detection "
+            f"{ours['seconds_with_detection']:.2f} s vs {theirs['seconds_with_detection']:.2f} s, "
+            f"{theirs['seconds_with_detection'] / ours['seconds_with_detection']:.1f}x)")

@@ -25,6 +25,7 @@ class StoredResult:
     record: dict
     vertices: np.ndarray | None = None
     camera: PhotoCamera | None = None
+    camera_vector: np.ndarray | None = None  # (6,) the method's camera on the detection crop
 
 
 class MethodStore:
@@ -46,6 +47,15 @@ class MethodStore:
             write_atomic(self.folder / f"{name}.npz", lambda path: np.savez(path, **arrays))
         write_text_atomic(self.folder / f"{name}.json", json.dumps(record) + "\n")
 
+    def stale(self, name: str, scoring: int) -> bool:
+        """Whether the photo's stored record was detected and scored by another scoring version."""
+        record = json.loads((self.folder / f"{name}.json").read_text())
+        return bool(record.get("detected")) and record.get("scoring") != scoring
+
+    def update(self, name: str, record: dict) -> None:
+        """Replace the photo's record (its garment stays)."""
+        write_text_atomic(self.folder / f"{name}.json", json.dumps(record) + "\n")
+
     def load(self, name: str, arrays: bool = False) -> StoredResult:
         record = json.loads((self.folder / f"{name}.json").read_text())
         if not arrays or not record.get("detected"):
@@ -53,4 +63,4 @@ class MethodStore:
         with np.load(self.folder / f"{name}.npz", allow_pickle=False) as data:
             camera = PhotoCamera.of(data["camera"], CropTransform(*(int(v) for v in data["crop"])),
                                     tuple(int(v) for v in data["image_size"]))
-            return StoredResult(record, data["vertices"], camera)
+            return StoredResult(record, data["vertices"], camera, data["camera"])

@@ -14,7 +14,7 @@ import torch
 
 from garmentkit.benchmark.config import BenchmarkConfig
 from garmentkit.benchmark.dataset import BenchmarkSet
-from garmentkit.benchmark.scoring import PhotoTruth
+from garmentkit.benchmark.scoring import SCORING_VERSION, PhotoTruth
 from garmentkit.config_checks import typed_section
 from garmentkit.errors import InputError
 from garmentkit.frontend.detect import DetectionResult
@@ -32,6 +32,8 @@ from garmentkit.train.real import IMAGE_SUFFIXES
 
 #: Side of the crop the paper reports pixel errors in.
 PAPER_CROP_PX = 256
+#: Version of ``RealSource.score``'s measures (stored results of another are scored again).
+REAL_SCORING_VERSION = 1
 
 
 class SyntheticSource:
@@ -46,6 +48,7 @@ class SyntheticSource:
         self.photos = BenchmarkSet(Path(root) / self.key, bench)
         self.names = [f"{i:05d}" for i in range(bench.num_images)]
         self.bundle, self.body_faces = bundle, generator.surfaces.raycast
+        self.scoring = SCORING_VERSION
         self._truth: dict[str, PhotoTruth] = {}
 
     def image(self, name: str) -> np.ndarray:
@@ -80,6 +83,7 @@ class RealSource:
         self.bundle = bundle
         self.losses = PhotoLosses(bundle, typed_section(cfg.loss, LossConfig))
         self.template = bundle.vertices.astype(np.float32)
+        self.scoring = REAL_SCORING_VERSION
 
     def image(self, name: str) -> np.ndarray:
         return load_image(self.paths[name])
@@ -92,4 +96,5 @@ class RealSource:
         _, mask = render_in_photo(vertices, self.bundle, photo_camera, detection.image_size)
         silhouette = masks_measures(mask, detection.clothing_mask, detection.person_mask)
         return {"Lc_pct": losses["Lc_pct"], "Lc_px256": losses["Lc_pct"] * PAPER_CROP_PX / 100.0,
-                "clothing_iou": silhouette["silhouette_iou"], "inside_person": silhouette["inside_person"]}
+                "clothing_iou": silhouette["silhouette_iou"], "inside_person": silhouette["inside_person"],
+                "scoring": REAL_SCORING_VERSION}

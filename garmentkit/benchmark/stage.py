@@ -16,9 +16,10 @@ from omegaconf import OmegaConf
 from tqdm import tqdm
 
 from garmentkit.atomic import write_png, write_text_atomic
+from garmentkit.benchmark.clips import measure_stability
 from garmentkit.benchmark.config import BenchmarkConfig
-from garmentkit.benchmark.methods import Methods
-from garmentkit.benchmark.report import REAL_MEASURES, SYNTHETIC_MEASURES, figure, markdown_table, summarise
+from garmentkit.benchmark.methods import REFINED, Methods
+from garmentkit.benchmark.report import REAL_MEASURES, SYNTHETIC_MEASURES, figure, markdown_table, speed_line, stability_table, summarise
 from garmentkit.benchmark.results import MethodStore
 from garmentkit.benchmark.sources import RealSource, SyntheticSource
 from garmentkit.components import build_frontend, sample_generator
@@ -28,6 +29,8 @@ from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.stages import StageResult
 
 REPORT_MD, REPORT_JSON, FIGURE = "benchmark.md", "benchmark.json", "benchmark.png"
+#: The paper's temporal stability with online refinement (Eq. 9).
+PAPER_STABILITY = 1.37
 
 
 def benchmark_root(cfg, bundle: GarmentBundle) -> Path:
@@ -43,7 +46,7 @@ class BenchmarkStage:
         cfg = OmegaConf.merge(cfg, {"garment": bundle.name})
         root = benchmark_root(cfg, bundle)
         generator = sample_generator(cfg)
-        methods = Methods(cfg, generator)
+        methods = Methods(cfg, generator, progress)
         synthetic = SyntheticSource(cfg, generator, root)
         with tqdm(total=len(synthetic.photos.missing()), desc=f"benchmark set {bundle.name}", unit="photo",
                   disable=not progress, dynamic_ncols=True) as bar:
@@ -60,11 +63,19 @@ class BenchmarkStage:
         title = (f"{bundle.name}: {bench.num_images} held-out benchmark photos (physics-draped, seed {bench.seed}, "
                  f"set {synthetic.key}); {_detected(summary['synthetic'])} detected")
         text = [markdown_table(summary["synthetic"], SYNTHETIC_MEASURES, title)]
+        main = methods.main_ablation()
+        speed = speed_line(summary["synthetic"], f"crnet-{main}{REFINED}") if main else ""
+        if speed:
+            text.append(speed)
         if "real" in tables:
             summary["real"] = summarise(_records(real, tables["real"]), REAL_MEASURES)
             summary["real_folder"] = bench.real_photos
             text.append(markdown_table(summary["real"], REAL_MEASURES,
                                        f"real photos of {bench.real_photos} (no ground truth); {_detected(summary['real'])} detected"))
+        clips = measure_stability(bench, generator, methods, root / "results", progress)
+        if clips:
+            summary["temporal_stability"] = clips
+            text.append(stability_table(clips, PAPER_STABILITY))
         for method, reason in methods.unavailable.items():
             text.append(f"- {method}: left out, {reason}")
         root.mkdir(parents=True, exist_ok=True)
@@ -74,7 +85,8 @@ class BenchmarkStage:
         stores = tables["synthetic"]
         shown = [n for n in synthetic.names if all(s.load(n).record.get("detected") for s in stores.values())][:bench.figure_photos]
         if shown:
-            grid = figure([synthetic.image(n) for n in shown], [{m: s.load(n, arrays=True) for m, s in stores.items()} for n in shown], bundle)
+            panels = [{"truth": synthetic.truth(n).as_stored(), **{m: s.load(n, arrays=True) for m, s in stores.items()}} for n in shown]
+            grid = figure([synthetic.image(n) for n in shown], panels, bundle)
             files.append(write_png(root / FIGURE, cv2.cvtColor(grid, cv2.COLOR_RGB2BGR)))
         return StageResult(root, files, summary)
 
@@ -90,7 +102,8 @@ def _evaluate(source, methods: Methods, frontend, bundle: GarmentBundle, results
     classes = bundle.spec.segmentation_classes
     for name in tqdm(source.names, desc=f"benchmark {source.key}", unit="photo", disable=not progress, dynamic_ncols=True):
         pending = [m for m in methods.names if not stores[m].done(name)]
-        if not pending:
+        stale = [m for m in methods.names if m not in pending and stores[m].stale(name, source.scoring)]
+        if not pending and not stale:
             continue
         image = source.image(name)
         try:
@@ -99,8 +112,11 @@ def _evaluate(source, methods: Methods, frontend, bundle: GarmentBundle, results
             for m in pending:
                 stores[m].save(name, {"detected": False, "error": str(exc)})
             continue
+        for m in stale:  # scored by an older scoring: score the stored garment again
+            stored = stores[m].load(name, arrays=True)
+            stores[m].update(name, {**stored.record, **source.score(name, detection, stored.vertices, stored.camera_vector)})
         detect_s = sum(detection.timings_ms.values()) / 1000.0
-        outputs = methods.run(pending, image, detection)
+        outputs = methods.run(pending, image, detection) if pending else {}
         for m, out in outputs.items():
             record = {"detected": True, "seconds": out.seconds, "detect_s": detect_s,
                       **source.score(name, detection, out.vertices, out.camera)}

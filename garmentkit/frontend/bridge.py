@@ -62,6 +62,39 @@ def _garment_colour(rng: np.random.Generator) -> tuple[float, float, float]:
     return tuple(float(v) / 255 for v in cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)[0, 0])
 
 
+@dataclass
+class Look:
+    """How a photo's person is dressed and where they stand: skin, shorts and garment colours (RGB
+    in [0, 1]) and the background (S, S, 3) uint8."""
+
+    skin: tuple[float, float, float]
+    shorts: tuple[float, float, float]
+    cloth: tuple[float, float, float]
+    backdrop: np.ndarray
+
+    @classmethod
+    def draw(cls, rng: np.random.Generator, size: int) -> "Look":
+        skin, shorts, cloth = SKIN_TONES[rng.integers(len(SKIN_TONES))], _garment_colour(rng), _garment_colour(rng)
+        return cls(skin, shorts, cloth, background(rng, size))
+
+
+def draw_person(body, bundle, body_vertices: np.ndarray, garment_vertices: np.ndarray, camera: Camera, look: Look,
+                size: int) -> tuple[np.ndarray, np.ndarray]:
+    """The body (skin, painted shorts) wearing the garment seen by ``camera`` (a batch of one) on the
+    look's background: RGB (S, S, 3) uint8 and the mesh id of each pixel (S, S): -1 background,
+    0 and 1 body, 2 garment."""
+    painted = np.isin(body.vertex_parts[body.faces], [PART_NAMES.index(p) for p in SHORTS_PARTS]).all(axis=1)
+    meshes = [Mesh(body_vertices, body.faces[~painted], look.skin), Mesh(body_vertices, body.faces[painted], look.shorts),
+              Mesh(garment_vertices, bundle.faces, look.cloth)]
+    rotation = rotation_matrix(camera.euler)[0].numpy()
+    origins, direction = weak_perspective_rays(rotation, float(camera.scale[0]), camera.translation[0].numpy(), size)
+    hits = Scene(meshes).cast(origins, direction)
+    image = shade(hits, direction, [m.color for m in meshes], size, (0, 0, 0))
+    mesh_id = hits.mesh_id.reshape(size, size)
+    image[mesh_id < 0] = look.backdrop[mesh_id < 0]
+    return image, mesh_id
+
+
 def render_photo(generator: SampleGenerator, rng: np.random.Generator, size: int = 512,
                  zoom: tuple[float, float] = (0.75, 1.0), shift: float = 0.1,
                  garment: Callable[[Sample], np.ndarray] | None = None) -> SyntheticPhoto:
@@ -77,24 +110,19 @@ def render_photo(generator: SampleGenerator, rng: np.random.Generator, size: int
     factor = rng.uniform(*zoom)
     offset = torch.from_numpy(rng.uniform(-shift, shift, size=2)).float()
     camera = Camera(camera.euler, camera.translation * factor + offset, camera.scale * factor)
-    painted = np.isin(body.vertex_parts[body.faces], [PART_NAMES.index(p) for p in SHORTS_PARTS]).all(axis=1)
-    skin, shorts, cloth = SKIN_TONES[rng.integers(len(SKIN_TONES))], _garment_colour(rng), _garment_colour(rng)
-    meshes = [Mesh(sample.body_vertices, body.faces[~painted], skin), Mesh(sample.body_vertices, body.faces[painted], shorts),
-              Mesh(worn, bundle.faces, cloth)]
-    rotation = rotation_matrix(camera.euler)[0].numpy()
-    origins, direction = weak_perspective_rays(rotation, float(camera.scale[0]), camera.translation[0].numpy(), size)
-    hits = Scene(meshes).cast(origins, direction)
-    image = shade(hits, direction, [m.color for m in meshes], size, (0, 0, 0))
-    mesh_id = hits.mesh_id.reshape(size, size)
-    backdrop = background(rng, size)
-    image[mesh_id < 0] = backdrop[mesh_id < 0]
-    keypoints_3d = body.keypoint_regressor @ sample.body_vertices
-    keypoints = to_pixels(project(torch.from_numpy(keypoints_3d).float()[None], camera), size)[0].numpy()
+    image, mesh_id = draw_person(body, bundle, sample.body_vertices, worn, camera, Look.draw(rng, size), size)
+    keypoints = photo_keypoints(body, sample.body_vertices, camera, size)
     rows = size
     if sample.cut is not None:  # the cut line in this photo's pixels: y scales and shifts like the camera
         rows = int(np.clip(round(float(to_pixels(torch.tensor(sample.cut * factor + float(offset[1])), size))), 8, size))
     return SyntheticPhoto(image[:rows], keypoints, mesh_id[:rows] >= 0, mesh_id[:rows] == 2, sample, worn,
                           camera.as_vector()[0].numpy().astype(np.float32))
+
+
+def photo_keypoints(body, body_vertices: np.ndarray, camera: Camera, size: int) -> np.ndarray:
+    """(K, 2) the body's keypoints (``body.keypoint_names``) in the pixels of a ``size`` photo."""
+    keypoints_3d = body.keypoint_regressor @ body_vertices
+    return to_pixels(project(torch.from_numpy(keypoints_3d).float()[None], camera), size)[0].numpy()
 
 
 @dataclass

@@ -18,6 +18,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from garmentkit import metrics
 from garmentkit.camera import Camera, project
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.garment.cutting import undirected_edges
@@ -103,7 +104,6 @@ class Refiner:
         self.losses = PhotoLosses(bundle, loss_cfg)
         edges, _ = undirected_edges(bundle.faces)
         self.edges = torch.from_numpy(edges.astype(np.int64))
-        self.template_lengths = self._lengths(self.losses.template[None])
         _warm_up_optimizer()
 
     def _lengths(self, vertices: torch.Tensor) -> torch.Tensor:
@@ -112,9 +112,8 @@ class Refiner:
     def measure(self, delta: torch.Tensor, camera: torch.Tensor, targets: PhotoTargets) -> dict[str, float]:
         """L_c and L_d (% of the crop side) and the edge-length change from the template (%)."""
         with torch.no_grad():
-            lengths = self._lengths(self.losses.template + delta)
-            return {**self.losses.percent(delta, camera, targets),
-                    "edge_change_pct": 100.0 * float((lengths / self.template_lengths - 1).abs().mean())}
+            change = metrics.edge_change_pct(self.losses.template + delta, self.losses.template, self.edges)
+            return {**self.losses.percent(delta, camera, targets), "edge_change_pct": float(change[0])}
 
     def run(self, batch: dict[str, torch.Tensor], start: Heads | None = None) -> Refinement:
         """Refine for one photo (``photo.as_batch(photo_arrays(...))``); ``start``: heads to begin

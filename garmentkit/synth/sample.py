@@ -92,7 +92,7 @@ class SampleGenerator:
                                          state.keypoints[i].numpy(), shapes[i], angles[i]))
         return samples
 
-    def _camera(self, rng: np.random.Generator, points: np.ndarray, keypoints: np.ndarray) -> tuple[Camera, float | None]:
+    def frame_camera(self, rng: np.random.Generator, points: np.ndarray, keypoints: np.ndarray) -> tuple[Camera, float | None]:
         """A camera seeing ``points`` (the person: body and garment) framed like the detector's crop,
         and for an upper-body framing the photo's bottom edge (normalised crop y), else None.
 
@@ -130,7 +130,7 @@ class SampleGenerator:
         deformed = self.solver.solve(body_vertices, transforms)
         garment = deformed.vertices
         selected = body2d.body_keypoints_3d(keypoints, list(self.body.keypoint_names))  # detector convention
-        camera, cut = self._camera(rng, np.concatenate([body_vertices, garment]), selected)
+        camera, cut = self.frame_camera(rng, np.concatenate([body_vertices, garment]), selected)
         resolution = self.synth.resolution
         cut_px = None if cut is None else float(to_pixels(torch.tensor(cut), resolution))
 
