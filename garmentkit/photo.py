@@ -4,6 +4,10 @@ Training on real photos, the real-photo evaluation and ``retarget`` all turn a
 ``frontend.DetectionResult`` into these arrays here, so the three cannot drift apart.
 """
 
+import functools
+import hashlib
+from pathlib import Path
+
 import cv2
 import numpy as np
 import torch
@@ -15,15 +19,29 @@ from garmentkit.errors import InputError
 from garmentkit.frontend.detect import DetectionResult
 from garmentkit.model.losses import boundary_points
 
+#: Mask contour points this close to the photo's edge (crop pixels) lie on the edge, not on a silhouette.
+EDGE_MARGIN_PX = 2
+
+
+@functools.cache
+def arrays_version() -> str:
+    """A short hash of this module's source: caches of ``photo_arrays`` are keyed by it."""
+    return hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:10]
+
+
+def require_clothing(result: DetectionResult) -> None:
+    """``InputError`` when the front end found the person but no clothing on them (nothing to fit)."""
+    if not result.clothing_crop.any():
+        raise InputError("no clothing found on the person")
+
 
 def photo_arrays(result: DetectionResult, resolution: int) -> dict[str, np.ndarray]:
     """``inputs`` (C, R, R) float32, ``keypoints_uv`` (K, 2) and ``visibility`` (K,) in normalised
     crop coordinates, ``boundary`` (P, 2) and ``boundary_valid`` (P,); ``InputError`` when the
     front end found no clothing on the person."""
     body = result.body2d
-    if not result.clothing_crop.any():
-        raise InputError("no clothing found on the person")
-    boundary, valid = boundary_points(result.clothing_crop, BOUNDARY_POINTS)
+    require_clothing(result)
+    boundary, valid = photo_boundary(result, result.clothing_crop, BOUNDARY_POINTS)
     return {
         "inputs": body2d.encode(body, resolution),
         "keypoints_uv": from_pixels(torch.from_numpy(body.keypoints.astype(np.float32)), body.size).numpy(),
@@ -33,14 +51,36 @@ def photo_arrays(result: DetectionResult, resolution: int) -> dict[str, np.ndarr
     }
 
 
+def in_photo(result: DetectionResult, size: int, margin: float = 0.0) -> np.ndarray:
+    """(size, size) bool: the pixels of a ``size`` crop (the detection's framing) that show the
+    photo, at least ``margin`` crop pixels in from its edges. A crop can reach past the photo (an
+    upper-body photo ends at the waist): there the masks are empty because nothing was seen."""
+    crop, (width, height) = result.crop.resized(size), result.image_size
+    centres = np.arange(size) + 0.5
+    xs, ys = crop.to_image(np.stack([centres, centres], axis=1)).T
+    edge = margin / crop.scale
+    return ((ys >= edge) & (ys < height - edge))[:, None] & ((xs >= edge) & (xs < width - edge))[None, :]
+
+
+def photo_boundary(result: DetectionResult, mask: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """``boundary_points`` of a crop mask (clothing or person), with the points where the mask only
+    meets the photo's edge marked invalid: the photo ends there, not the garment or the person."""
+    points, valid = boundary_points(mask, count)
+    size = mask.shape[0]
+    pixels = ((points + 1.0) * (size / 2.0)).astype(int).clip(0, size - 1)
+    return points, valid & in_photo(result, size, margin=EDGE_MARGIN_PX)[pixels[:, 1], pixels[:, 0]]
+
+
 def outside_distance(result: DetectionResult) -> np.ndarray:
-    """(R, R) float32 distance of each crop pixel to the person mask (0 inside), in normalised crop
-    units: what refinement pulls garment points that fall outside the person back in with."""
+    """(R, R) float32 distance of each crop pixel to the person mask (0 inside, and 0 outside the
+    photo, where nobody could be seen), in normalised crop units: what refinement pulls garment
+    points that fall outside the person back in with."""
     mask = result.body2d.person_mask
     if mask is None:
         return np.zeros((result.body2d.size, result.body2d.size), np.float32)
     outside = np.ascontiguousarray(~mask, dtype=np.uint8)
     distance = cv2.distanceTransform(outside, cv2.DIST_L2, 3) if mask.any() else np.zeros(mask.shape, np.float32)
+    distance = np.where(in_photo(result, mask.shape[0]), distance, 0.0)
     return (distance * (2.0 / mask.shape[0])).astype(np.float32)
 
 

@@ -144,3 +144,23 @@ def test_the_front_end_frames_a_cut_photo_like_the_synthetic_sample(make):
     errors = np.concatenate(errors)
     assert len(errors) >= 20
     assert np.median(errors) < KEYPOINT_MEDIAN_PX and np.percentile(errors, 90) < KEYPOINT_P90_PX
+
+
+def test_the_photo_edge_is_neither_silhouette_nor_outside_the_person(make):
+    """Refinement and the body fit on a waist-up photo: below its bottom edge nothing was seen, so
+    the containment distance is zero there and no L_d / person contour point lies on the edge
+    (they would pull the garment's hem up to the photo's edge)."""
+    from garmentkit.photo import EDGE_MARGIN_PX, in_photo, outside_distance, photo_arrays
+
+    generator = make(CHEST_UP)
+    photo = render_photo(generator, np.random.default_rng([31, 2]), size=512, zoom=(1.0, 1.0), shift=0.0)
+    result = build_frontend(load_config(CHEST_UP)).run(photo.image, generator.bundle.spec.segmentation_classes)
+    size = result.body2d.size
+    seen = in_photo(result, size)
+    assert seen.any(axis=1).sum() < size  # the crop reaches past the photo's bottom edge
+    assert (outside_distance(result)[~seen] == 0).all()
+    arrays = photo_arrays(result, 64)
+    valid = arrays["boundary"][arrays["boundary_valid"]]
+    rows = (valid[:, 1] + 1.0) * size / 2.0
+    last_row = np.flatnonzero(seen.any(axis=1)).max() + 1
+    assert len(valid) > 50 and (rows < last_row - EDGE_MARGIN_PX + 0.5).all()

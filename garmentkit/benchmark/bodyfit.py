@@ -26,8 +26,7 @@ from garmentkit.benchmark.config import BodyFitConfig
 from garmentkit.body.poses import PoseSampler
 from garmentkit.camera import Camera, project
 from garmentkit.frontend.detect import DetectionResult
-from garmentkit.model.losses import boundary_points
-from garmentkit.photo import outside_distance
+from garmentkit.photo import outside_distance, photo_boundary
 from garmentkit.synth.solver import GarmentSolver
 
 #: Angle entries of ``PoseSampler.angle_names`` that are mode labels, not angles (not fitted).
@@ -144,7 +143,7 @@ def dress(solver: GarmentSolver, fit: BodyFit) -> dict[str, tuple[np.ndarray, fl
 @dataclass
 class _SilhouetteTargets:
     """The person mask as the fit uses it: distance outside the mask (zero outside the photo, where
-    the mask is unknown) and the mask's contour points that lie inside the photo."""
+    the mask is unknown) and the mask's contour points that are not the photo's edge."""
 
     outside: torch.Tensor  # (1, 1, R, R)
     boundary: torch.Tensor  # (P, 2)
@@ -152,15 +151,9 @@ class _SilhouetteTargets:
     @classmethod
     def of(cls, detection: DetectionResult, cfg: BodyFitConfig) -> "_SilhouetteTargets":
         size = detection.body2d.size
-        distance = outside_distance(detection)
-        in_photo = _in_photo(detection, size)
-        distance = np.where(in_photo, distance, 0.0).astype(np.float32)
         mask = detection.body2d.person_mask if detection.body2d.person_mask is not None else np.zeros((size, size), bool)
-        points, valid = boundary_points(mask, cfg.boundary_points)
-        pixels = ((points + 1.0) * (size / 2.0)).astype(int).clip(0, size - 1)
-        # contour points on the photo's edge are where the photo ends, not where the person does
-        inner = valid & _in_photo(detection, size, margin=2)[pixels[:, 1], pixels[:, 0]]
-        return cls(torch.from_numpy(distance)[None, None], torch.from_numpy(points[inner]))
+        points, valid = photo_boundary(detection, mask, cfg.boundary_points)
+        return cls(torch.from_numpy(outside_distance(detection))[None, None], torch.from_numpy(points[valid]))
 
     def energy(self, uv: torch.Tensor) -> torch.Tensor:
         """(B,) mean distance of body points (B, N, 2) outside the mask plus mean distance of each
@@ -170,17 +163,6 @@ class _SilhouetteTargets:
         if len(self.boundary):
             total = total + torch.cdist(self.boundary[None].expand(len(uv), -1, -1), uv).min(dim=2).values.mean(dim=1)
         return total
-
-
-def _in_photo(detection: DetectionResult, size: int, margin: int = 0) -> np.ndarray:
-    """(R, R) bool: crop pixels that show the photo (at least ``margin`` crop pixels from its edges)."""
-    crop, (width, height) = detection.crop.resized(size), detection.image_size
-    centres = (np.arange(size) + 0.5)
-    xs, ys = crop.to_image(np.stack([centres, centres], axis=1)).T
-    scaled = margin / crop.scale
-    inside_x = (xs >= scaled) & (xs < width - scaled)
-    inside_y = (ys >= scaled) & (ys < height - scaled)
-    return inside_y[:, None] & inside_x[None, :]
 
 
 def _expand(state, count: int):

@@ -26,6 +26,9 @@ from garmentkit.synth.sample import SampleGenerator
 from garmentkit.train.checkpoint import find_checkpoint
 
 REFINED = "+refine"
+#: Part of every result's key: raise it when a method's code changes what it returns, so stored
+#: results of the old code are not reused (2: the photo's edge is no silhouette for L_d and the fit).
+METHODS_VERSION = 2
 BODY_FIT_ROWS = ("bodyfit", "bodyfit+clothing")
 
 
@@ -95,7 +98,7 @@ class Methods:
 
     def key(self, method: str) -> dict:
         """What a method's result depends on besides the photo (hashed into its results folder)."""
-        common = {"method": method, "detect": OmegaConf.to_container(self.cfg.detect, resolve=True)}
+        common = {"method": method, "version": METHODS_VERSION, "detect": OmegaConf.to_container(self.cfg.detect, resolve=True)}
         if method in BODY_FIT_ROWS:
             return {**common, "bodyfit": OmegaConf.to_container(self.cfg.benchmark.bodyfit, resolve=True),
                     "solver": OmegaConf.to_container(self.cfg.synth.solver, resolve=True), "body": self.cfg.body.model}

@@ -26,6 +26,7 @@ from garmentkit.components import build_frontend, sample_generator
 from garmentkit.config_checks import typed_section
 from garmentkit.errors import InputError
 from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.photo import require_clothing
 from garmentkit.stages import StageResult
 
 REPORT_MD, REPORT_JSON, FIGURE = "benchmark.md", "benchmark.json", "benchmark.png"
@@ -108,6 +109,7 @@ def _evaluate(source, methods: Methods, frontend, bundle: GarmentBundle, results
         image = source.image(name)
         try:
             detection = frontend.run(image, classes)
+            require_clothing(detection)  # a photo no method can use counts as not detected, for all alike
         except InputError as exc:
             for m in pending:
                 stores[m].save(name, {"detected": False, "error": str(exc)})

@@ -23,7 +23,7 @@ class RefineConfig:
     """
 
     enabled: bool = True
-    iterations: list[int] = values_field(60, 60, 80)  # caps of phases 1, 2, 3
+    iterations: list[int] = values_field(10, 10, 20)  # caps of phases 1, 2, 3 (chosen on the benchmark dev set)
     warm_iterations: list[int] = values_field(5, 5, 15)  # caps when warm-started (the next video frame)
     lr_camera: float = 2e-3  # Adam on the camera head
     lr_deformation: float = 1e-3  # Adam on the deformation head
