@@ -39,20 +39,23 @@ def markdown_table(summary: dict[str, dict], measures, title: str) -> str:
     return "\n".join(lines)
 
 
-def figure(images: list[np.ndarray], results: list[dict[str, StoredResult]], bundle: GarmentBundle) -> np.ndarray:
+def figure(images: list[np.ndarray], results: list[dict[str, StoredResult]], bundle: GarmentBundle,
+           boxes: list[tuple[int, int, int, int]]) -> np.ndarray:
     """RGB grid (Fig. 7): per photo the photo, then each garment of ``results`` (the truth first)
-    over it, each panel fitted into a ``FIGURE_ROW_PX`` square; a header names the columns."""
+    over it, each panel the photo's ``box`` (x0, y0, x1, y1: around the person) fitted into a
+    ``FIGURE_ROW_PX`` square; a header names the columns."""
     import cv2
 
     side, rows = FIGURE_ROW_PX, []
-    for image, row in zip(images, results):
+    for image, row, (x0, y0, x1, y1) in zip(images, results, boxes):
         height, width = image.shape[:2]
-        scale = side / max(height, width)
+        scale = side / max(x1 - x0, y1 - y0)
         size = (max(1, round(width * scale)), max(1, round(height * scale)))
-        panels = [cv2.resize(image, size, interpolation=cv2.INTER_AREA)]
+        window = (slice(round(y0 * scale), round(y0 * scale) + side), slice(round(x0 * scale), round(x0 * scale) + side))
+        panels = [cv2.resize(image, size, interpolation=cv2.INTER_AREA)[window]]
         for stored in row.values():
             garment, mask = render_in_photo(stored.vertices, bundle, stored.camera, size)
-            panels.append(overlay(image, garment, mask, 0.75))
+            panels.append(overlay(image, garment, mask, 0.75)[window])
         rows.append(np.concatenate([np.pad(p, ((0, side - p.shape[0]), (0, side - p.shape[1]), (0, 0)), constant_values=255)
                                     for p in panels], axis=1))
     grid = np.concatenate(rows)
@@ -60,6 +63,18 @@ def figure(images: list[np.ndarray], results: list[dict[str, StoredResult]], bun
     for i, label in enumerate(["photo", *results[0]]):
         cv2.putText(header, label, (i * side + 6, 19), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (20, 20, 20), 1, cv2.LINE_AA)
     return np.concatenate([header, grid])
+
+
+def person_box(mask: np.ndarray, margin: float = 0.1) -> tuple[int, int, int, int]:
+    """(x0, y0, x1, y1): a square around the True pixels of ``mask``, ``margin`` of its side wider,
+    clipped to the image where it can stay square."""
+    ys, xs = np.nonzero(mask)
+    if len(xs) == 0:
+        return 0, 0, mask.shape[1], mask.shape[0]
+    centre = np.array([(xs.min() + xs.max() + 1) / 2, (ys.min() + ys.max() + 1) / 2])
+    half = (1 + margin) * max(xs.max() + 1 - xs.min(), ys.max() + 1 - ys.min()) / 2
+    x0, y0 = (np.maximum(centre - half, 0)).astype(int)
+    return int(x0), int(y0), int(x0 + 2 * half), int(y0 + 2 * half)
 
 
 def stability_table(clips: dict[str, dict[str, dict]], paper: float) -> str:

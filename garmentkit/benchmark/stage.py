@@ -19,7 +19,8 @@ from garmentkit.atomic import write_png, write_text_atomic
 from garmentkit.benchmark.clips import measure_stability
 from garmentkit.benchmark.config import BenchmarkConfig
 from garmentkit.benchmark.methods import REFINED, Methods
-from garmentkit.benchmark.report import REAL_MEASURES, SYNTHETIC_MEASURES, figure, markdown_table, speed_line, stability_table, summarise
+from garmentkit.benchmark.report import (REAL_MEASURES, SYNTHETIC_MEASURES, figure, markdown_table, person_box, speed_line,
+                                         stability_table, summarise)
 from garmentkit.benchmark.results import MethodStore
 from garmentkit.benchmark.sources import RealSource, SyntheticSource
 from garmentkit.components import build_frontend, sample_generator
@@ -87,7 +88,8 @@ class BenchmarkStage:
         shown = [n for n in synthetic.names if all(s.load(n).record.get("detected") for s in stores.values())][:bench.figure_photos]
         if shown:
             panels = [{"truth": synthetic.truth(n).as_stored(), **{m: s.load(n, arrays=True) for m, s in stores.items()}} for n in shown]
-            grid = figure([synthetic.image(n) for n in shown], panels, bundle)
+            boxes = [person_box(synthetic.photos.load(int(n)).truth["person_mask"]) for n in shown]
+            grid = figure([synthetic.image(n) for n in shown], panels, bundle, boxes)
             files.append(write_png(root / FIGURE, cv2.cvtColor(grid, cv2.COLOR_RGB2BGR)))
         return StageResult(root, files, summary)
 
