@@ -18,6 +18,8 @@ from garmentkit.frontend.bridge import render_photo
 from garmentkit.frontend.crop import CropTransform
 from garmentkit.retarget.photo_camera import PhotoCamera
 
+from conftest import SHARED
+
 FULL_BODY = ["garment=tshirt", "synth.camera.yaw=[-45,45]", "synth.camera.upper_body_share=0"]
 
 
@@ -130,3 +132,24 @@ def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
     done[0].unlink()
     with pytest.raises(AssertionError, match=r"re-ran \['bodyfit'\]"):
         BenchmarkStage().run(load_garment("tshirt"), cfg, progress=False)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not (SHARED / "garments-external").is_dir(), reason="../shared/garments-external is not present")
+def test_an_imported_garment_is_benchmarked_and_a_missing_checkpoint_is_named(tmp_path, user_home):
+    from typer.testing import CliRunner
+
+    from garmentkit.cli.app import _register_commands, app
+
+    _register_commands()
+    obj = SHARED / "garments-external" / "female_casualsuit01" / "female_casualsuit01.obj"
+    added = CliRunner().invoke(app, ["add-garment", str(obj), "--part", "top", "--name", "importedtop"])
+    assert added.exit_code == 0, added.output
+    cfg = load_config(["garment=importedtop", f"benchmark.dir={tmp_path}", "benchmark.num_images=1", "benchmark.size=256",
+                       "benchmark.cloth.seconds=0.1", "benchmark.clips=0", "benchmark.methods=[bodyfit,crnet-synthetic]",
+                       "benchmark.bodyfit.pose_iterations=20", "benchmark.bodyfit.silhouette_iterations=10"])
+    result = BenchmarkStage().run(load_garment("importedtop"), cfg, progress=False)
+    report = json.loads((result.folder / "benchmark.json").read_text())
+    assert list(report["synthetic"]) == ["bodyfit"] and report["synthetic"]["bodyfit"]["photos"] == 1
+    assert "crnet-synthetic" in report["unavailable"]  # no checkpoint yet: the table says how to get one
+    assert "crnet-synthetic: left out" in (result.folder / "benchmark.md").read_text()

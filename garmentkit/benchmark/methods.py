@@ -64,7 +64,10 @@ class Methods:
                 folder = fine_tune(cfg, bundle, self.bench, name, progress)
             elif not folder and name == "synthetic":
                 folder = find_checkpoint(bundle)
-            if not folder:
+            if not folder and name == "synthetic":
+                self.unavailable[method] = (f"garment '{bundle.name}' has no trained checkpoint; make one with "
+                                            f"`garmentkit pipeline garment={bundle.name}`")
+            elif not folder:
                 self.unavailable[method] = (f"no train={name} checkpoint: give real photos to fine-tune it on "
                                             f"(benchmark.train_images=DIR) or a folder (benchmark.checkpoints.{name}=DIR)")
             elif not (Path(folder) / "model.safetensors").is_file():
