@@ -48,6 +48,7 @@ class BenchmarkStage:
         cfg = OmegaConf.merge(cfg, {"garment": bundle.name})
         root = benchmark_root(cfg, bundle)
         generator = sample_generator(cfg)
+        real = RealSource(Path(bench.real_photos), bundle, cfg) if bench.real_photos else None  # a bad folder fails first
         methods = Methods(cfg, generator, progress)
         synthetic = SyntheticSource(cfg, generator, root)
         with tqdm(total=len(synthetic.photos.missing()), desc=f"benchmark set {bundle.name}", unit="photo",
@@ -55,8 +56,7 @@ class BenchmarkStage:
             built = synthetic.photos.build(generator, on_photo=lambda _: bar.update())
         frontend = build_frontend(cfg)
         tables = {"synthetic": _evaluate(synthetic, methods, frontend, bundle, root / "results", progress)}
-        if bench.real_photos:
-            real = RealSource(Path(bench.real_photos), bundle, cfg)
+        if real is not None:
             tables["real"] = _evaluate(real, methods, frontend, bundle, root / "results", progress)
 
         summary = {"garment": bundle.name, "set": synthetic.key, "num_images": bench.num_images, "built_photos": built,
