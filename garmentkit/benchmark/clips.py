@@ -19,6 +19,7 @@ import torch
 from tqdm import tqdm
 
 from garmentkit import body2d
+from garmentkit.benchmark.dataset import SET_VERSION
 from garmentkit.benchmark.methods import REFINED
 from garmentkit.benchmark.results import MethodStore
 from garmentkit.camera import Camera
@@ -58,7 +59,7 @@ def render_clip(generator: SampleGenerator, seed: int, index: int, count: int, s
     points = np.concatenate([bodies[:, ::8].reshape(-1, 3), garments[:, ::8].reshape(-1, 3)])
     camera, _ = generator.frame_camera(rng, points, keypoints)
     camera = Camera(camera.euler, camera.translation * CLIP_ZOOM, camera.scale * CLIP_ZOOM)
-    look = Look.draw(rng, size)
+    look = Look.draw(rng, size, varied=True)
     frames = [draw_person(body, generator.bundle, bodies[t], garments[t], camera, look, size)[0] for t in range(count)]
     return RenderedClip(frames, garments)
 
@@ -92,7 +93,7 @@ def measure_stability(bench, generator: SampleGenerator, methods, results: Path,
     if name is None or not (bench.clips or bench.real_clip):
         return {}
     rows = {f"crnet-{name}": False, f"crnet-{name}{REFINED}": True}
-    clip_key = {"seed": bench.seed, "size": bench.size, "frames": bench.clip_frames}
+    clip_key = {"seed": bench.seed, "size": bench.size, "frames": bench.clip_frames, "version": SET_VERSION}
     stores = {m: MethodStore(results, "clips", m, {**methods.key(m), **clip_key}) for m in rows}
     wanted = [f"rendered-{i:02d}" for i in range(bench.clips)]
     if bench.real_clip:

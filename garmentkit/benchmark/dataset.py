@@ -3,7 +3,7 @@
 Photo ``i`` of a set is a pure function of ``(seed, i)``: a synthesis sample (body shape, pose,
 camera, framing from the synth samplers; never a training seed), its garment re-simulated by
 ``benchmark.cloth.drape``, rendered as a photo by ``frontend.bridge.render_photo`` (skin tones,
-garment colours, backgrounds, zoom and shift; upper-body framings included), so the real detector
+garment colours and prints, lighting, sensor noise, backgrounds, zoom and shift; upper-body framings included), so the real detector
 runs on it. Each photo is written atomically as ``NNNNN.png`` (the image) and ``NNNNN.npz`` (the
 truth: the drawn garment, the synthesis garment it started from, the posed body, the photo camera,
 keypoints, person and garment masks); finished photos are kept, so an interrupted build resumes.
@@ -21,6 +21,10 @@ from garmentkit.benchmark.config import BenchmarkConfig
 from garmentkit.frontend.bridge import SyntheticPhoto, render_photo
 from garmentkit.synth.sample import SampleGenerator
 
+#: How the set's photos and clips are drawn (part of their keys): 2 added prints, lighting and noise.
+SET_VERSION = 2
+
+
 @dataclass
 class BenchmarkPhoto:
     """One photo of the set with its truth (see ``BenchmarkSet.load``)."""
@@ -37,7 +41,7 @@ def make_photo(generator: SampleGenerator, index: int, cfg: BenchmarkConfig) -> 
         return drape(bundle.vertices, sample.garment_vertices, bundle.faces, sample.body_vertices, generator.body.faces,
                      cfg.cloth).vertices
 
-    return render_photo(generator, np.random.default_rng([cfg.seed, index]), size=cfg.size, garment=simulate)
+    return render_photo(generator, np.random.default_rng([cfg.seed, index]), size=cfg.size, garment=simulate, varied=True)
 
 
 class BenchmarkSet:

@@ -13,7 +13,7 @@ import numpy as np
 import torch
 
 from garmentkit.benchmark.config import BenchmarkConfig
-from garmentkit.benchmark.dataset import BenchmarkSet
+from garmentkit.benchmark.dataset import SET_VERSION, BenchmarkSet
 from garmentkit.benchmark.scoring import SCORING_VERSION, PhotoTruth
 from garmentkit.config_checks import typed_section
 from garmentkit.errors import InputError
@@ -43,7 +43,7 @@ class SyntheticSource:
         bench = typed_section(cfg.benchmark, BenchmarkConfig)
         bundle = generator.bundle
         set_key = {"dataset": dataset_key(cfg, bundle), "seed": bench.seed, "size": bench.size,
-                   "cloth": dict(vars(bench.cloth))}
+                   "cloth": dict(vars(bench.cloth)), "version": SET_VERSION}
         self.key = f"set-{config_hash(set_key)}"
         self.photos = BenchmarkSet(Path(root) / self.key, bench)
         self.names = [f"{i:05d}" for i in range(bench.num_images)]

@@ -5,7 +5,8 @@ keypoints to the detector's convention (``scripts/calibrate_keypoints.py``).
 A photo: one ``synth.sample.SampleGenerator`` sample (body shape and pose from the synth samplers,
 the garment deformed by the synth solver, the synth camera) drawn as a skin-coloured body with
 painted shorts and a coloured garment, Lambert-shaded by ``render.raycast`` on a plain or textured
-background, zoomed and shifted to frame the person from small to cut off.
+background, zoomed and shifted to frame the person from small to cut off. Varied looks (the
+benchmark's) add fabric prints (``render.prints``), a random light and sensor noise.
 """
 
 from collections.abc import Callable
@@ -19,12 +20,15 @@ from garmentkit.body.model import PART_NAMES
 from garmentkit.body2d import KEYPOINT_NAMES, KP, body_keypoints_3d
 from garmentkit.camera import Camera, project, rotation_matrix, to_pixels
 from garmentkit.errors import InputError
-from garmentkit.render.raycast import Mesh, Scene, shade, weak_perspective_rays
+from garmentkit.render.prints import Print, contrasting
+from garmentkit.render.raycast import Light, Mesh, Scene, shade, weak_perspective_rays
 from garmentkit.synth.sample import Sample, SampleGenerator
 
 SKIN_TONES = ((0.93, 0.78, 0.67), (0.86, 0.67, 0.54), (0.76, 0.57, 0.42), (0.58, 0.40, 0.28), (0.40, 0.27, 0.19))
 #: Painted on the body so legs are not bare from hip to toe (pelvis and thighs: shorts).
 SHORTS_PARTS = ("pelvis", "thigh_l", "thigh_r")
+#: Share of varied looks (``Look.draw(varied=True)``) whose garment has a print.
+PRINTED_SHARE = 0.6
 
 
 @dataclass
@@ -64,18 +68,29 @@ def _garment_colour(rng: np.random.Generator) -> tuple[float, float, float]:
 
 @dataclass
 class Look:
-    """How a photo's person is dressed and where they stand: skin, shorts and garment colours (RGB
-    in [0, 1]) and the background (S, S, 3) uint8."""
+    """How a photo's person is dressed, lit and where they stand: skin, shorts and garment colours
+    (RGB in [0, 1]), the garment's print (None: plain), the light, the background (S, S, 3) uint8
+    and the sensor noise (grey-level standard deviation, and the seed of its pattern)."""
 
     skin: tuple[float, float, float]
     shorts: tuple[float, float, float]
     cloth: tuple[float, float, float]
     backdrop: np.ndarray
+    pattern: Print | None = None
+    light: Light = Light()
+    noise: float = 0.0
+    noise_seed: int = 0
 
     @classmethod
-    def draw(cls, rng: np.random.Generator, size: int) -> "Look":
+    def draw(cls, rng: np.random.Generator, size: int, varied: bool = False) -> "Look":
+        """A random look; ``varied`` adds prints (on about 60 % of garments), a random light and
+        sensor noise (the plain looks draw the same random numbers as before these existed)."""
         skin, shorts, cloth = SKIN_TONES[rng.integers(len(SKIN_TONES))], _garment_colour(rng), _garment_colour(rng)
-        return cls(skin, shorts, cloth, background(rng, size))
+        look = cls(skin, shorts, cloth, background(rng, size))
+        if varied:
+            look.pattern = Print.draw(rng, contrasting(rng, cloth)) if rng.uniform() < PRINTED_SHARE else None
+            look.light, look.noise, look.noise_seed = Light.draw(rng), float(rng.uniform(0.0, 4.0)), int(rng.integers(2**31))
+        return look
 
 
 def draw_person(body, bundle, body_vertices: np.ndarray, garment_vertices: np.ndarray, camera: Camera, look: Look,
@@ -89,20 +104,37 @@ def draw_person(body, bundle, body_vertices: np.ndarray, garment_vertices: np.nd
     rotation = rotation_matrix(camera.euler)[0].numpy()
     origins, direction = weak_perspective_rays(rotation, float(camera.scale[0]), camera.translation[0].numpy(), size)
     hits = Scene(meshes).cast(origins, direction)
-    image = shade(hits, direction, [m.color for m in meshes], size, (0, 0, 0))
+    image = shade(hits, direction, [m.color for m in meshes], size, (0, 0, 0), look.light)
+    if look.pattern is not None:
+        cloth = hits.mesh_id == 2
+        rest = _surface_points(bundle.vertices, bundle.faces, hits.triangle_id[cloth], hits.barycentric[cloth])
+        colours = look.pattern.colours(look.cloth, rest, bundle.vertices)
+        lit = look.light.apply(colours, hits.normals[cloth], direction)
+        image.reshape(-1, 3)[cloth] = (lit.clip(0, 1) * 255).astype(np.uint8)
     mesh_id = hits.mesh_id.reshape(size, size)
     image[mesh_id < 0] = look.backdrop[mesh_id < 0]
+    if look.noise > 0:
+        noise = np.random.default_rng(look.noise_seed).normal(0.0, look.noise, image.shape)
+        image = (image + noise).clip(0, 255).astype(np.uint8)
     return image, mesh_id
+
+
+def _surface_points(vertices: np.ndarray, faces: np.ndarray, triangles: np.ndarray, barycentric: np.ndarray) -> np.ndarray:
+    """(N, 3) points on a mesh from hit triangles and their (b1, b2) barycentric coordinates (``Hits``)."""
+    corners = vertices[faces[triangles]]
+    b1, b2 = barycentric[:, :1], barycentric[:, 1:]
+    return (1 - b1 - b2) * corners[:, 0] + b1 * corners[:, 1] + b2 * corners[:, 2]
 
 
 def render_photo(generator: SampleGenerator, rng: np.random.Generator, size: int = 512,
                  zoom: tuple[float, float] = (0.75, 1.0), shift: float = 0.1,
-                 garment: Callable[[Sample], np.ndarray] | None = None) -> SyntheticPhoto:
+                 garment: Callable[[Sample], np.ndarray] | None = None, varied: bool = False) -> SyntheticPhoto:
     """One photo of a fresh synthetic sample; its camera is zoomed by a draw from ``zoom`` (1 = the
     network crop's framing; below 1 the person is smaller) and moved up to ``shift`` off-centre.
     An upper-body sample's photo ends at its cut line (``Sample.cut``): the image is that many rows
     high, as a waist-up photo is. ``garment`` gives the garment to draw (M, 3) for the sample (the
-    benchmark's physics drape); by default the synthesis result."""
+    benchmark's physics drape); by default the synthesis result. ``varied``: prints, lighting and
+    noise too (``Look.draw``)."""
     body, bundle = generator.body, generator.bundle
     sample = generator.generate([rng])[0]
     worn = sample.garment_vertices if garment is None else np.asarray(garment(sample), np.float32)
@@ -110,7 +142,7 @@ def render_photo(generator: SampleGenerator, rng: np.random.Generator, size: int
     factor = rng.uniform(*zoom)
     offset = torch.from_numpy(rng.uniform(-shift, shift, size=2)).float()
     camera = Camera(camera.euler, camera.translation * factor + offset, camera.scale * factor)
-    image, mesh_id = draw_person(body, bundle, sample.body_vertices, worn, camera, Look.draw(rng, size), size)
+    image, mesh_id = draw_person(body, bundle, sample.body_vertices, worn, camera, Look.draw(rng, size, varied), size)
     keypoints = photo_keypoints(body, sample.body_vertices, camera, size)
     rows = size
     if sample.cut is not None:  # the cut line in this photo's pixels: y scales and shifts like the camera

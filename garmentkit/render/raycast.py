@@ -95,17 +95,42 @@ class Scene:
                     np.where(found[:, None], hit["primitive_uvs"].numpy(), 0).astype(np.float32))
 
 
+@dataclass(frozen=True)
+class Light:
+    """A directional light from near the viewer plus ambient light: a surface of colour c with
+    normal n is drawn ``tint * c * (ambient + (1 - ambient) |n . l|)``, ``l`` the unit vector of
+    ``offset - forward`` (world frame; the default: from the upper left of the viewer)."""
+
+    offset: tuple[float, float, float] = (0.3, 0.0, 0.6)
+    ambient: float = 0.35
+    tint: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+    @classmethod
+    def draw(cls, rng: np.random.Generator) -> "Light":
+        """A random light: from the side or above, dim to bright ambient, warm to cool, darker or brighter."""
+        offset = (rng.uniform(-0.9, 0.9), rng.uniform(-0.3, 0.3), rng.uniform(-0.2, 1.0))
+        warmth, exposure = rng.uniform(-1, 1), rng.uniform(0.75, 1.2)
+        tint = np.array([1.0, 0.96, 0.9]) ** warmth if warmth > 0 else np.array([0.9, 0.95, 1.0]) ** -warmth
+        return cls(offset, float(rng.uniform(0.15, 0.5)), tuple(float(t) for t in tint * exposure))
+
+    def apply(self, colours: np.ndarray, normals: np.ndarray, forward: np.ndarray) -> np.ndarray:
+        """(N, 3) lit ``colours`` (N, 3) of surfaces with ``normals`` (N, 3) seen along ``forward``."""
+        light = -np.asarray(forward, np.float64) + np.asarray(self.offset)
+        light /= np.linalg.norm(light)
+        brightness = self.ambient + (1 - self.ambient) * np.abs(normals @ light)
+        return colours * brightness[:, None] * np.asarray(self.tint, np.float32)
+
+
 def shade(hits: Hits, forward: np.ndarray, colors: list[tuple[float, float, float]], size: int,
-          background: tuple[int, int, int]) -> np.ndarray:
-    """(size, size, 3) uint8 RGB Lambert shading of a ``size`` x ``size`` grid of hits."""
-    light = -forward + np.array([0.3, 0.0, 0.6])
-    light /= np.linalg.norm(light)
-    brightness = 0.35 + 0.65 * np.abs(hits.normals @ light)
+          background: tuple[int, int, int], light: Light = Light()) -> np.ndarray:
+    """(size, size, 3) uint8 RGB of a ``size`` x ``size`` grid of hits: each mesh in its colour, lit by ``light``."""
     image = np.empty((size * size, 3), dtype=np.float32)
     image[:] = np.array(background, np.float32) / 255
     for i, color in enumerate(colors):
         sel = hits.mesh_id == i
-        image[sel] = brightness[sel, None] * np.asarray(color, np.float32)
+        image[sel] = np.asarray(color, np.float32)
+    hit = hits.mesh_id >= 0
+    image[hit] = light.apply(image[hit], hits.normals[hit], forward)
     return (image.clip(0, 1) * 255).astype(np.uint8).reshape(size, size, 3)
 
 

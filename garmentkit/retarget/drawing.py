@@ -12,7 +12,7 @@ import numpy as np
 
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.garment.preview import GARMENT_COLOR
-from garmentkit.render.raycast import Hits, Mesh, Scene, render
+from garmentkit.render.raycast import Hits, Light, Mesh, Scene, render
 from garmentkit.render.texturing import screen_texture, texture_colors
 from garmentkit.retarget.photo_camera import PhotoCamera
 
@@ -30,9 +30,6 @@ def drawn_size(image_size: tuple[int, int]) -> tuple[int, int]:
 def _shade(hits: Hits, forward: np.ndarray, vertices: np.ndarray, bundle: GarmentBundle, texture: np.ndarray | None,
            pixels_per_metre: float) -> np.ndarray:
     """(N, 3) uint8 RGB of the hits: Lambert shading, times the texture where there is one."""
-    light = -forward + np.array([0.3, 0.0, 0.6])
-    light /= np.linalg.norm(light)
-    brightness = 0.35 + 0.65 * np.abs(hits.normals @ light)
     hit = hits.mesh_id == 0
     if texture is not None and bundle.uv is not None:
         texture = screen_texture(texture, vertices, bundle.faces, bundle.uv, pixels_per_metre)
@@ -40,7 +37,7 @@ def _shade(hits: Hits, forward: np.ndarray, vertices: np.ndarray, bundle: Garmen
         base[hit] = texture_colors(texture, bundle.uv, hits.triangle_id[hit], hits.barycentric[hit])[:, ::-1] / 255.0
     else:
         base = np.broadcast_to(np.asarray(GARMENT_COLOR, np.float32), (len(hits.depth), 3))
-    return (base * brightness[:, None] * 255).clip(0, 255).astype(np.uint8)
+    return (Light().apply(base, hits.normals, forward) * 255).clip(0, 255).astype(np.uint8)
 
 
 def _window(vertices: np.ndarray, camera: PhotoCamera, size: tuple[int, int]) -> tuple[int, int, int, int]:
