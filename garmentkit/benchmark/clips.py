@@ -93,7 +93,7 @@ def measure_stability(bench, generator: SampleGenerator, methods, results: Path,
     if name is None or not (bench.clips or bench.real_clip):
         return {}
     rows = {f"crnet-{name}": False, f"crnet-{name}{REFINED}": True}
-    clip_key = {"seed": bench.seed, "size": bench.size, "frames": bench.clip_frames, "version": SET_VERSION}
+    clip_key = {"seed": bench.seed, "size": bench.size, "frames": bench.clip_frames, "set_version": SET_VERSION}
     stores = {m: MethodStore(results, "clips", m, {**methods.key(m), **clip_key}) for m in rows}
     wanted = [f"rendered-{i:02d}" for i in range(bench.clips)]
     if bench.real_clip:
