@@ -78,6 +78,17 @@ def test_longsleeve_cuffs_are_at_the_wrists(bundles, marks):
         assert 0.8 < t.min() and t.max() < 1.05
 
 
+def test_longsleeve_forearms_touch_the_body_so_the_contact_loss_sees_the_sleeves(bundles):
+    binding = bundles["longsleeve"].binding
+    names = list(map(str, binding.region_names))
+    keypoints = list(map(str, binding.keypoint_names))
+    for side in ("left", "right"):
+        region = names.index(f"forearm_{side[0]}")
+        assert (binding.contact_region == region).sum() > 50
+        weights = dict(zip(keypoints, binding.region_keypoint_weights[region]))
+        assert weights[f"{side}_wrist"] > 0.3 and weights[f"{side}_elbow"] > 0.3  # anchored between elbow and wrist
+
+
 @pytest.mark.parametrize("name", ["sleeveless", "dress"])
 def test_sleeveless_garments_cover_no_upper_arm(bundles, marks, name):
     vertices = bundles[name].vertices

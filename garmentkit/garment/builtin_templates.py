@@ -79,7 +79,7 @@ BUILTIN_RECIPES: dict[str, GarmentRecipe] = {
     r.name: r for r in (
         GarmentRecipe("tshirt", "short-sleeved T-shirt, sleeves to mid upper arm, hem at the hips", 0.55, -0.05),
         GarmentRecipe("longsleeve", "long-sleeved top, cuffs at the wrists, hem at the hips", 1.9, -0.05,
-                      ease_cuff_m=0.022),
+                      ease_cuff_m=0.008),
         GarmentRecipe("sleeveless", "sleeveless top with armholes, hem at the hips", None, -0.05),
         GarmentRecipe("dress", "sleeveless dress from the shoulders to just above the knees, one-tube skirt",
                       None, -0.93, neck=(0.09, 0.12, 0.075), ease_hem_m=0.05),

@@ -23,7 +23,7 @@ source:
     - 0.07
     ease_chest_m: 0.016
     ease_hem_m: 0.035
-    ease_cuff_m: 0.022
+    ease_cuff_m: 0.008
     subdivisions: 1
   ease_m: 0.006
   contact_threshold_m: 0.012
