@@ -21,9 +21,7 @@ synthetic samples used before, agreed on 72 % (60 full-body renders).
 """
 
 import functools
-import hashlib
 from dataclasses import dataclass
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -95,12 +93,6 @@ def body_keypoints_3d(body_keypoints: np.ndarray, body_keypoint_names: list[str]
     if isinstance(body_keypoints, np.ndarray):
         return (weights @ body_keypoints).astype(body_keypoints.dtype)
     return body_keypoints.new_tensor(weights) @ body_keypoints
-
-
-@functools.cache
-def encoder_version() -> str:
-    """A short hash of this module's source: caches of encoded inputs are keyed by it."""
-    return hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:10]
 
 
 def seen(body: Body2D) -> np.ndarray:

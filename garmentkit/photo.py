@@ -4,10 +4,6 @@ Training on real photos, the real-photo evaluation and ``retarget`` all turn a
 ``frontend.DetectionResult`` into these arrays here, so the three cannot drift apart.
 """
 
-import functools
-import hashlib
-from pathlib import Path
-
 import cv2
 import numpy as np
 import torch
@@ -21,12 +17,6 @@ from garmentkit.model.losses import boundary_points
 
 #: Mask contour points this close to the photo's edge (crop pixels) lie on the edge, not on a silhouette.
 EDGE_MARGIN_PX = 2
-
-
-@functools.cache
-def arrays_version() -> str:
-    """A short hash of this module's source: caches of ``photo_arrays`` are keyed by it."""
-    return hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:10]
 
 
 def require_clothing(result: DetectionResult) -> None:

@@ -9,6 +9,7 @@ from garmentkit.benchmark.bodyfit import BodyFitter, dress
 from garmentkit.benchmark.clips import render_clip, true_stability
 from garmentkit.benchmark.config import BenchmarkConfig, BodyFitConfig
 from garmentkit.benchmark.methods import Methods
+from garmentkit.benchmark.results import MethodStore
 from garmentkit.benchmark.scoring import PhotoTruth
 from garmentkit.benchmark.stage import BenchmarkStage
 from garmentkit.components import build_frontend, load_garment, sample_generator
@@ -68,6 +69,14 @@ def test_bad_benchmark_values_are_refused_by_name():
         BodyFitConfig(lr=0.0)
     with pytest.raises(ConfigError, match="benchmark.num_images"):
         load_config(["benchmark.num_images=0"])
+
+
+def test_result_keys_that_name_one_setting_twice_are_refused(tmp_path):
+    a = MethodStore(tmp_path, "clips", "crnet-full", {"version": 2}, {"set_version": 2})
+    b = MethodStore(tmp_path, "clips", "crnet-full", {"version": 2}, {"set_version": 3})
+    assert a.folder != b.folder  # every part of the key counts
+    with pytest.raises(ValueError, match="version"):
+        MethodStore(tmp_path, "clips", "crnet-full", {"version": 2}, {"version": 3})
 
 
 def test_a_missing_ablation_is_left_out_with_the_command_that_makes_it(generator):

@@ -94,7 +94,7 @@ def measure_stability(bench, generator: SampleGenerator, methods, results: Path,
         return {}
     rows = {f"crnet-{name}": False, f"crnet-{name}{REFINED}": True}
     clip_key = {"seed": bench.seed, "size": bench.size, "frames": bench.clip_frames, "set_version": SET_VERSION}
-    stores = {m: MethodStore(results, "clips", m, {**methods.key(m), **clip_key}) for m in rows}
+    stores = {m: MethodStore(results, "clips", m, methods.key(m), clip_key) for m in rows}
     wanted = [f"rendered-{i:02d}" for i in range(bench.clips)]
     if bench.real_clip:
         wanted.append(f"real-{Path(bench.real_clip).stem}")

@@ -31,8 +31,16 @@ class StoredResult:
 class MethodStore:
     """The results of one method on one photo source."""
 
-    def __init__(self, root: Path, source: str, method: str, key: dict) -> None:
-        self.folder = Path(root) / source / f"{method.replace('+', '_')}-{config_hash(key)}"
+    def __init__(self, root: Path, source: str, method: str, *keys: dict) -> None:
+        """``keys``: what the results depend on, merged into one hash; a name in two of them is a
+        bug (one would silently hide the other), so it raises ``ValueError``."""
+        merged: dict = {}
+        for key in keys:
+            shared = merged.keys() & key.keys()
+            if shared:
+                raise ValueError(f"result key parts share {sorted(shared)}")
+            merged.update(key)
+        self.folder = Path(root) / source / f"{method.replace('+', '_')}-{config_hash(merged)}"
 
     def done(self, name: str) -> bool:
         return (self.folder / f"{name}.json").is_file()

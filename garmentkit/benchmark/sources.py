@@ -84,12 +84,15 @@ class RealSource:
         self.losses = PhotoLosses(bundle, typed_section(cfg.loss, LossConfig))
         self.template = bundle.vertices.astype(np.float32)
         self.scoring = REAL_SCORING_VERSION
+        self._targets: dict[str, PhotoTargets] = {}
 
     def image(self, name: str) -> np.ndarray:
         return load_image(self.paths[name])
 
     def score(self, name: str, detection: DetectionResult, vertices: np.ndarray, camera: np.ndarray) -> dict[str, float]:
-        targets = PhotoTargets.of(as_batch(photo_arrays(detection, detection.body2d.size)))
+        if name not in self._targets:  # every method is scored on the same detection: keep the last photo's targets
+            self._targets = {name: PhotoTargets.of(as_batch(photo_arrays(detection, detection.body2d.size)))}
+        targets = self._targets[name]
         delta = torch.from_numpy(np.asarray(vertices, np.float32) - self.template)[None]
         losses = self.losses.percent(delta, torch.from_numpy(np.asarray(camera, np.float32))[None], targets)
         photo_camera = PhotoCamera.of(camera, detection.crop, detection.image_size)

@@ -58,40 +58,52 @@ class BenchmarkStage:
         tables = {"synthetic": _evaluate(synthetic, methods, frontend, bundle, root / "results", progress)}
         if real is not None:
             tables["real"] = _evaluate(real, methods, frontend, bundle, root / "results", progress)
-
-        summary = {"garment": bundle.name, "set": synthetic.key, "num_images": bench.num_images, "built_photos": built,
-                   "unavailable": methods.unavailable,
-                   "synthetic": summarise(_records(synthetic, tables["synthetic"]), SYNTHETIC_MEASURES)}
-        title = (f"{bundle.name}: {bench.num_images} held-out benchmark photos (physics-draped, seed {bench.seed}, "
-                 f"set {synthetic.key}); {_detected(summary['synthetic'])} detected")
-        text = [markdown_table(summary["synthetic"], SYNTHETIC_MEASURES, title)]
-        main = methods.main_ablation()
-        speed = speed_line(summary["synthetic"], f"crnet-{main}{REFINED}") if main else ""
-        if speed:
-            text.append(speed)
-        if "real" in tables:
-            summary["real"] = summarise(_records(real, tables["real"]), REAL_MEASURES)
-            summary["real_folder"] = bench.real_photos
-            text.append(markdown_table(summary["real"], REAL_MEASURES,
-                                       f"real photos of {bench.real_photos} (no ground truth); {_detected(summary['real'])} detected"))
+        summary, text = _tables(bench, bundle, methods, synthetic, real, tables)
+        summary["built_photos"] = built
         clips = measure_stability(bench, generator, methods, root / "results", progress)
         if clips:
             summary["temporal_stability"] = clips
             text.append(stability_table(clips, PAPER_STABILITY))
-        for method, reason in methods.unavailable.items():
-            text.append(f"- {method}: left out, {reason}")
+        text += [f"- {method}: left out, {reason}" for method, reason in methods.unavailable.items()]
         root.mkdir(parents=True, exist_ok=True)
         write_text_atomic(root / REPORT_MD, "\n\n".join(text) + "\n")
         write_text_atomic(root / REPORT_JSON, json.dumps(summary, indent=1) + "\n")
         files = [root / REPORT_MD, root / REPORT_JSON]
-        stores = tables["synthetic"]
-        shown = [n for n in synthetic.names if all(s.load(n).record.get("detected") for s in stores.values())][:bench.figure_photos]
-        if shown:
-            panels = [{"truth": synthetic.truth(n).as_stored(), **{m: s.load(n, arrays=True) for m, s in stores.items()}} for n in shown]
-            boxes = [person_box(synthetic.photos.load(int(n)).truth["person_mask"]) for n in shown]
-            grid = figure([synthetic.image(n) for n in shown], panels, bundle, boxes)
+        grid = _figure(synthetic, tables["synthetic"], bundle, bench.figure_photos)
+        if grid is not None:
             files.append(write_png(root / FIGURE, cv2.cvtColor(grid, cv2.COLOR_RGB2BGR)))
         return StageResult(root, files, summary)
+
+
+def _tables(bench: BenchmarkConfig, bundle: GarmentBundle, methods: Methods, synthetic: SyntheticSource,
+            real: RealSource | None, tables: dict[str, dict[str, MethodStore]]) -> tuple[dict, list[str]]:
+    """The JSON summary and the Markdown parts of the synthetic and real tables (with the speed line)."""
+    summary = {"garment": bundle.name, "set": synthetic.key, "num_images": bench.num_images,
+               "unavailable": methods.unavailable,
+               "synthetic": summarise(_records(synthetic, tables["synthetic"]), SYNTHETIC_MEASURES)}
+    title = (f"{bundle.name}: {bench.num_images} held-out benchmark photos (physics-draped, seed {bench.seed}, "
+             f"set {synthetic.key}); {_detected(summary['synthetic'])} detected")
+    text = [markdown_table(summary["synthetic"], SYNTHETIC_MEASURES, title)]
+    main = methods.main_ablation()
+    speed = speed_line(summary["synthetic"], f"crnet-{main}{REFINED}") if main else ""
+    if speed:
+        text.append(speed)
+    if real is not None:
+        summary["real"] = summarise(_records(real, tables["real"]), REAL_MEASURES)
+        summary["real_folder"] = bench.real_photos
+        text.append(markdown_table(summary["real"], REAL_MEASURES,
+                                   f"real photos of {bench.real_photos} (no ground truth); {_detected(summary['real'])} detected"))
+    return summary, text
+
+
+def _figure(synthetic: SyntheticSource, stores: dict[str, MethodStore], bundle: GarmentBundle, count: int):
+    """Fig. 7: the first ``count`` photos every method detected, each method's garment over them (None: no such photo)."""
+    shown = [n for n in synthetic.names if all(s.load(n).record.get("detected") for s in stores.values())][:count]
+    if not shown:
+        return None
+    panels = [{"truth": synthetic.truth(n).as_stored(), **{m: s.load(n, arrays=True) for m, s in stores.items()}} for n in shown]
+    boxes = [person_box(synthetic.photos.load(int(n)).truth["person_mask"]) for n in shown]
+    return figure([synthetic.image(n) for n in shown], panels, bundle, boxes)
 
 
 def _detected(summary: dict[str, dict]) -> str:
@@ -101,7 +113,7 @@ def _detected(summary: dict[str, dict]) -> str:
 
 def _evaluate(source, methods: Methods, frontend, bundle: GarmentBundle, results: Path, progress: bool) -> dict[str, MethodStore]:
     """Each method's results on ``source``, after running what is missing."""
-    stores = {m: MethodStore(results, source.key, m, {**methods.key(m), "source": source.key}) for m in methods.names}
+    stores = {m: MethodStore(results, source.key, m, methods.key(m), {"source": source.key}) for m in methods.names}
     classes = bundle.spec.segmentation_classes
     for name in tqdm(source.names, desc=f"benchmark {source.key}", unit="photo", disable=not progress, dynamic_ncols=True):
         pending = [m for m in methods.names if not stores[m].done(name)]

@@ -27,6 +27,7 @@ from torch.utils.data import DataLoader, Dataset
 
 from garmentkit import body2d
 from garmentkit.atomic import atomic_path
+from garmentkit.cache_keys import source_version
 from garmentkit.camera import from_pixels
 from garmentkit.data.shards import ShardSet
 from garmentkit.errors import InputError
@@ -59,7 +60,7 @@ def cache_bytes(shards: ShardSet, resolution: int) -> int:
 
 def cache_file(shards: ShardSet, resolution: int, folder: Path | None = None) -> Path:
     """Where ``precompute`` keeps the inputs of ``shards`` at ``resolution``."""
-    encoder = body2d.encoder_version()
+    encoder = source_version(body2d)
     members = hashlib.sha256(json.dumps([[s.path.name, s.count] for s in shards.shards]).encode()).hexdigest()[:10]
     name = f"{shards.garment}-{shards.config_hash}-{members}-r{resolution}-enc{encoder}.npy"
     return Path(folder if folder is not None else default_cache_folder()) / name

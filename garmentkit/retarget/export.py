@@ -14,6 +14,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+import torch
 import trimesh
 from PIL import Image
 
@@ -21,6 +22,7 @@ from garmentkit.atomic import write_folder_atomic
 from garmentkit.errors import InputError
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.garment.uv import UVMap, read_texture, split_for_export, write_textured_obj
+from garmentkit.metrics import silhouette_iou
 from garmentkit.model.config import LossConfig
 from garmentkit.retarget.config import ExportConfig
 from garmentkit.retarget.diagnostic import diagnostic_image
@@ -63,9 +65,9 @@ def load_texture(path: Path | None, bundle: GarmentBundle) -> tuple[np.ndarray |
 
 def masks_measures(garment: np.ndarray, clothing: np.ndarray, person: np.ndarray) -> dict[str, float]:
     """Silhouette IoU with the clothing mask and the share of the silhouette inside the person mask."""
-    union = int((garment | clothing).sum())
     area = int(garment.sum())
-    return {"silhouette_iou": float((garment & clothing).sum() / union) if union else 0.0,
+    iou = silhouette_iou(torch.from_numpy(garment)[None], torch.from_numpy(clothing)[None])
+    return {"silhouette_iou": float(iou[0]),
             "inside_person": float((garment & person).sum() / area) if area else 0.0,
             "garment_px": area}
 

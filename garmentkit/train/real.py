@@ -21,6 +21,7 @@ from tqdm import tqdm
 
 from garmentkit import body2d, photo
 from garmentkit.atomic import atomic_path
+from garmentkit.cache_keys import source_version
 from garmentkit.components import build_frontend
 from garmentkit.errors import InputError
 from garmentkit.frontend.image_io import load_image
@@ -60,7 +61,7 @@ class RealImages:
         if not paths:
             raise InputError(f"train.real_images: no images ({', '.join(IMAGE_SUFFIXES)}) in {folder}")
         frontend, items, skipped = None, [], []
-        key = json.dumps([list(bundle.spec.segmentation_classes), OmegaConf.to_container(cfg.detect), resolution, body2d.encoder_version(), photo.arrays_version()])
+        key = json.dumps([list(bundle.spec.segmentation_classes), OmegaConf.to_container(cfg.detect), resolution, source_version(body2d), source_version(photo)])
         for path in tqdm(paths, desc="real photos", unit="photo", disable=not progress, dynamic_ncols=True):
             digest = hashlib.sha256(path.read_bytes() + key.encode()).hexdigest()[:24]
             cached = cache_dir() / "real" / f"{digest}.npz"
