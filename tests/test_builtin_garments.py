@@ -117,14 +117,17 @@ def test_tops_are_tops(bundles, name):
 
 
 @pytest.mark.parametrize("name", BUILTINS)
-def test_contacts_sit_on_collar_shoulders_and_upper_back(bundles, marks, name):
+def test_contacts_sit_on_collar_shoulders_upper_back_and_sleeves(bundles, marks, name):
     bundle = bundles[name]
-    contacts = bundle.vertices[bundle.binding.contact_vertices]
+    binding = bundle.binding
+    arm_regions = [i for i, n in enumerate(map(str, binding.region_names)) if n.startswith(("upperarm", "forearm"))]
+    on_arm = np.isin(binding.contact_region, arm_regions)
+    contacts = bundle.vertices[binding.contact_vertices]
     chest_z = marks["shoulder"][2] - 0.25 * (marks["shoulder"][2] - marks["hip"][2])
-    assert contacts[:, 2].min() > chest_z
-    assert {"neck", "torso", "shoulder_l", "shoulder_r"} <= set(bundle.binding.regions())
+    assert contacts[~on_arm, 2].min() > chest_z  # the torso hangs from collar, shoulders and upper back
+    assert {"neck", "torso", "shoulder_l", "shoulder_r"} <= set(binding.regions())
     ends = open_ends(bundle)
-    free = ends["hem"] + (ends["arms"] if bundle.spec.name in ("tshirt", "longsleeve") else [])
+    free = ends["hem"] + (ends["arms"] if bundle.spec.name == "tshirt" else [])  # the long sleeve's snug cuffs touch
     for loop in free:
         distance = np.linalg.norm(contacts[:, None] - bundle.vertices[loop][None], axis=2).min()
         assert distance > 0.03, f"a contact is {distance * 1000:.0f} mm from a free hem"
