@@ -1,6 +1,7 @@
 """Compare settings on the benchmark's development set (``benchmark.config.DEV_SEED``), never on the
 test set: each ``--variant`` is a space-separated list of overrides; the benchmark stage runs the
-given methods on the dev photos for each and the mean measures are printed side by side.
+given methods on the dev photos for each and the mean measures are printed side by side. Its sets
+and reports go to ``<output_dir>/benchmark-dev``, apart from the test set's.
 
 Usage: ``.venv/bin/python scripts/tune_on_dev_set.py --garment tshirt --photos 20
 --methods crnet-full,crnet-full+refine --variant "" --variant "refine.iterations=[20,20,30]" [common overrides]``
@@ -8,6 +9,7 @@ Usage: ``.venv/bin/python scripts/tune_on_dev_set.py --garment tshirt --photos 2
 
 import argparse
 import shlex
+from pathlib import Path
 
 from garmentkit.benchmark.config import DEV_SEED
 from garmentkit.benchmark.report import SYNTHETIC_MEASURES
@@ -24,7 +26,8 @@ def main() -> None:
     parser.add_argument("--variant", action="append", default=[], help="overrides of one variant ('' = as configured)")
     parser.add_argument("overrides", nargs="*", help="overrides common to all variants (e.g. benchmark.train_images=DIR)")
     args = parser.parse_args()
-    common = [f"garment={args.garment}", f"benchmark.seed={DEV_SEED}", f"benchmark.num_images={args.photos}",
+    reports = Path(load_config([]).output_dir) / "benchmark-dev"  # never over the test set's reports
+    common = [f"garment={args.garment}", f"benchmark.seed={DEV_SEED}", f"benchmark.num_images={args.photos}", f"benchmark.dir={reports}",
               f"benchmark.methods=[{args.methods}]", "benchmark.clips=0", "benchmark.figure_photos=0", *args.overrides]
     bundle = load_garment(args.garment)
     for variant in args.variant or [""]:
