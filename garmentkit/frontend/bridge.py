@@ -21,7 +21,7 @@ from garmentkit.body2d import KEYPOINT_NAMES, KP, body_keypoints_3d
 from garmentkit.camera import Camera, project, rotation_matrix, to_pixels
 from garmentkit.errors import InputError
 from garmentkit.render.prints import Print, contrasting
-from garmentkit.render.raycast import Light, Mesh, Scene, shade, weak_perspective_rays
+from garmentkit.render.raycast import Light, Mesh, Scene, mesh_colours, shade, weak_perspective_rays
 from garmentkit.synth.sample import Sample, SampleGenerator
 
 SKIN_TONES = ((0.93, 0.78, 0.67), (0.86, 0.67, 0.54), (0.76, 0.57, 0.42), (0.58, 0.40, 0.28), (0.40, 0.27, 0.19))
@@ -104,13 +104,12 @@ def draw_person(body, bundle, body_vertices: np.ndarray, garment_vertices: np.nd
     rotation = rotation_matrix(camera.euler)[0].numpy()
     origins, direction = weak_perspective_rays(rotation, float(camera.scale[0]), camera.translation[0].numpy(), size)
     hits = Scene(meshes).cast(origins, direction)
-    image = shade(hits, direction, [m.color for m in meshes], size, (0, 0, 0), look.light)
+    colours = mesh_colours(hits, [m.color for m in meshes])
     if look.pattern is not None:
         cloth = hits.mesh_id == 2
         rest = _surface_points(bundle.vertices, bundle.faces, hits.triangle_id[cloth], hits.barycentric[cloth])
-        colours = look.pattern.colours(look.cloth, rest, bundle.vertices)
-        lit = look.light.apply(colours, hits.normals[cloth], direction)
-        image.reshape(-1, 3)[cloth] = (lit.clip(0, 1) * 255).astype(np.uint8)
+        colours[cloth] = look.pattern.colours(look.cloth, rest, bundle.vertices)
+    image = shade(hits, direction, colours, size, (0, 0, 0), look.light)
     mesh_id = hits.mesh_id.reshape(size, size)
     image[mesh_id < 0] = look.backdrop[mesh_id < 0]
     if look.noise > 0:

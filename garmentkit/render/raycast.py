@@ -121,16 +121,22 @@ class Light:
         return colours * brightness[:, None] * np.asarray(self.tint, np.float32)
 
 
-def shade(hits: Hits, forward: np.ndarray, colors: list[tuple[float, float, float]], size: int,
-          background: tuple[int, int, int], light: Light = Light()) -> np.ndarray:
-    """(size, size, 3) uint8 RGB of a ``size`` x ``size`` grid of hits: each mesh in its colour, lit by ``light``."""
+def mesh_colours(hits: Hits, colors: list[tuple[float, float, float]]) -> np.ndarray:
+    """(N, 3) float32 the colour of the mesh each ray hit (``colors`` by mesh id; 0 on a miss)."""
+    colours = np.zeros((len(hits.mesh_id), 3), np.float32)
+    for i, color in enumerate(colors):
+        colours[hits.mesh_id == i] = np.asarray(color, np.float32)
+    return colours
+
+
+def shade(hits: Hits, forward: np.ndarray, colours: np.ndarray, size: int, background: tuple[int, int, int],
+          light: Light = Light()) -> np.ndarray:
+    """(size, size, 3) uint8 RGB of a ``size`` x ``size`` grid of hits: each hit's surface colour
+    ``colours`` (N, 3; ``mesh_colours`` for one colour per mesh) lit by ``light``, the background elsewhere."""
     image = np.empty((size * size, 3), dtype=np.float32)
     image[:] = np.array(background, np.float32) / 255
-    for i, color in enumerate(colors):
-        sel = hits.mesh_id == i
-        image[sel] = np.asarray(color, np.float32)
     hit = hits.mesh_id >= 0
-    image[hit] = light.apply(image[hit], hits.normals[hit], forward)
+    image[hit] = light.apply(colours[hit], hits.normals[hit], forward)
     return (image.clip(0, 1) * 255).astype(np.uint8).reshape(size, size, 3)
 
 
@@ -149,7 +155,7 @@ def render(meshes: list[Mesh], yaw_deg: float = 0.0, size: int = 512, margin: fl
     origins = (gu[..., None] * right + gv[..., None] * up + (depth_start.min() - 1.0) * forward)
     hits = Scene(meshes).cast(origins.reshape(-1, 3).astype(np.float32), forward)
     return Render(
-        image=shade(hits, forward, [m.color for m in meshes], size, background),
+        image=shade(hits, forward, mesh_colours(hits, [m.color for m in meshes]), size, background),
         depth=hits.depth.reshape(size, size), mesh_id=hits.mesh_id.reshape(size, size),
         triangle_id=hits.triangle_id.reshape(size, size), barycentric=hits.barycentric.reshape(size, size, 2), pixels_per_metre=float(scale), origin=centre,
     )

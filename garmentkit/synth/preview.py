@@ -15,7 +15,7 @@ import torch
 from garmentkit import body2d
 from garmentkit.camera import Camera, rotation_matrix, to_pixels
 from garmentkit.garment.preview import BODY_COLOR, GARMENT_COLOR
-from garmentkit.render.raycast import Mesh, Scene, render, shade, weak_perspective_rays
+from garmentkit.render.raycast import Mesh, Scene, mesh_colours, render, shade, weak_perspective_rays
 from garmentkit.synth.sample import Sample
 
 PANEL = 256
@@ -50,7 +50,8 @@ def sample_row(sample: Sample, body_faces: np.ndarray, garment_faces: np.ndarray
     camera = Camera.from_vector(torch.from_numpy(a["camera"])[None])
     origins, forward = weak_perspective_rays(rotation_matrix(camera.euler)[0].numpy(), float(camera.scale[0]),
                                              camera.translation[0].numpy(), PANEL)
-    seen = shade(Scene(meshes).cast(origins, forward), forward, [m.color for m in meshes], PANEL, (255, 255, 255))
+    hits = Scene(meshes).cast(origins, forward)
+    seen = shade(hits, forward, mesh_colours(hits, [m.color for m in meshes]), PANEL, (255, 255, 255))
     side = render(meshes, yaw_deg=math.degrees(float(a["camera"][0])) - 90, size=PANEL).image
     dark = (60, 60, 60)
     panels = [_label(first, "input s"), _label(second, "garment on s"),
