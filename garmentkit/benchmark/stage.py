@@ -102,8 +102,8 @@ def _figure(synthetic: SyntheticSource, stores: dict[str, MethodStore], bundle: 
     if not shown:
         return None
     panels = [{"truth": synthetic.truth(n).as_stored(), **{m: s.load(n, arrays=True) for m, s in stores.items()}} for n in shown]
-    boxes = [person_box(synthetic.photos.load(int(n)).truth["person_mask"]) for n in shown]
-    return figure([synthetic.image(n) for n in shown], panels, bundle, boxes)
+    photos = [synthetic.photos.load(int(n)) for n in shown]
+    return figure([p.image for p in photos], panels, bundle, [person_box(p.truth["person_mask"]) for p in photos])
 
 
 def _detected(summary: dict[str, dict]) -> str:
