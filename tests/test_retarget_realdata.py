@@ -21,11 +21,6 @@ REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
 SUITS = {"male-5-outdoor_0.jpg": "longsleeve", "COCO_val2014_000000000536.jpg": "dress"}
 MIN_IOU = 0.3
 MIN_INSIDE = 0.9
-#: Known misses, with the bound they do reach: a crouching child seen from the side, blurred by motion;
-#: the slim man in the long sleeve, whose torso sides stay 10 % outside him at the default 10/10/20
-#: iteration caps since the sleeves are anchored to his wrists too (94 % at 30/30/60; issue 8's note).
-INSIDE_EXCEPTIONS = {"COCO_val2014_000000000474.jpg": 0.8, "male-5-outdoor_0.jpg": 0.88}
-
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
@@ -49,7 +44,7 @@ def results(tmp_path_factory):
 def test_the_garment_sits_on_the_person_in_every_photo(results):
     for name, (result, silhouette) in results.items():
         assert silhouette["silhouette_iou"] > MIN_IOU, (name, silhouette)
-        assert silhouette["inside_person"] >= INSIDE_EXCEPTIONS.get(name, MIN_INSIDE), (name, silhouette)
+        assert silhouette["inside_person"] >= MIN_INSIDE, (name, silhouette)
 
 
 def test_refinement_lowers_both_self_supervised_losses_on_most_photos(results):

@@ -18,21 +18,27 @@ class RefineConfig:
     feed-forward prediction's (squared relative change), so the garment cannot collapse or blow up;
     ``scale_prior_weight`` keeps the camera scale near the feed-forward one (squared log ratio), for
     photos where few contact regions are seen (an upper body: neck and shoulders only);
-    ``containment_weight`` pulls garment vertices seen outside the person mask back in (their mean
-    distance to it).
+    ``containment_weights`` (phases 1, 2, 3) pull garment vertices seen outside the person mask back
+    in (their mean distance to it); light in the camera phase, where the only way in is to shrink the
+    whole garment away from the contact points, and stronger in the deformation phases, which can
+    narrow a torso or a sleeve.
+
+    ``iterations``, ``lr_camera`` and ``containment_weights`` were picked among candidates on the
+    development sets (the synthetic benchmark set of seed 8,000,000 and the unlabelled
+    ``realdata-train`` photos); the retarget issue's closing note has the numbers.
     """
 
     enabled: bool = True
-    iterations: list[int] = values_field(10, 10, 20)  # caps of phases 1, 2, 3 (chosen on the benchmark dev set)
+    iterations: list[int] = values_field(20, 10, 20)  # caps of phases 1, 2, 3 (chosen on the dev sets, see below)
     warm_iterations: list[int] = values_field(5, 5, 15)  # caps when warm-started (the next video frame)
-    lr_camera: float = 2e-3  # Adam on the camera head
+    lr_camera: float = 5e-3  # Adam on the camera head
     lr_deformation: float = 1e-3  # Adam on the deformation head
     phase3_lr_scale: list[float] = values_field(0.01, 0.1)  # camera, deformation (paper)
     phase3_contact_weight: float = 0.5
     silhouette_weight: float = 1.0
     rigidity_weight: float = 1.0
     scale_prior_weight: float = 2.0
-    containment_weight: float = 5.0
+    containment_weights: list[float] = values_field(5.0, 20.0, 20.0)  # phases 1, 2, 3
     tolerance: float = 1e-3
     patience: int = 5
     time_budget_s: float = 1.5
@@ -46,8 +52,9 @@ class RefineConfig:
         require(0 < self.lr_camera <= 1 and 0 < self.lr_deformation <= 1, "refine.lr_camera", "learning rates must be in (0, 1]")
         require(len(self.phase3_lr_scale) == 2 and all(0 <= v <= 1 for v in self.phase3_lr_scale), "refine.phase3_lr_scale",
                 "must be two factors in [0, 1] (camera, deformation)")
-        for name in ("phase3_contact_weight", "silhouette_weight", "rigidity_weight", "scale_prior_weight",
-                     "containment_weight"):
+        require(len(self.containment_weights) == 3 and all(w >= 0 for w in self.containment_weights),
+                "refine.containment_weights", "must be three weights >= 0 (phases 1, 2, 3)")
+        for name in ("phase3_contact_weight", "silhouette_weight", "rigidity_weight", "scale_prior_weight"):
             require(getattr(self, name) >= 0, f"refine.{name}", "must be >= 0")
         require(0 <= self.tolerance < 1, "refine.tolerance", "must be in [0, 1)")
         require(self.patience >= 1, "refine.patience", "must be at least 1")

@@ -74,6 +74,15 @@ class PhotoFit:
     outside: torch.Tensor | None
 
 
+@dataclass(frozen=True)
+class PhaseWeights:
+    """The weights of one phase's objective: L_c, L_d and the containment in the person mask."""
+
+    contact: float
+    silhouette: float
+    containment: float
+
+
 @contextmanager
 def one_thread() -> Iterator[None]:
     """Run torch on one thread: refinement is many small operations, for which one thread is
@@ -136,15 +145,14 @@ class Refiner:
         cfg, warm = self.cfg, start is not None
         deadline = began + (cfg.warm_time_budget_s if warm else cfg.time_budget_s)
         scale_c, scale_d = cfg.phase3_lr_scale
-        phases = [([(heads.camera, cfg.lr_camera)], 1.0, 0.0),
-                  ([(heads.deformation, cfg.lr_deformation)], 1.0, 0.0),
-                  ([(heads.camera, cfg.lr_camera * scale_c), (heads.deformation, cfg.lr_deformation * scale_d)],
-                   cfg.phase3_contact_weight, cfg.silhouette_weight)]
+        groups = [[(heads.camera, cfg.lr_camera)], [(heads.deformation, cfg.lr_deformation)],
+                  [(heads.camera, cfg.lr_camera * scale_c), (heads.deformation, cfg.lr_deformation * scale_d)]]
+        weights = [PhaseWeights(1.0, 0.0, cfg.containment_weights[0]), PhaseWeights(1.0, 0.0, cfg.containment_weights[1]),
+                   PhaseWeights(cfg.phase3_contact_weight, cfg.silhouette_weight, cfg.containment_weights[2])]
         iterations = []
         caps = cfg.warm_iterations if warm else cfg.iterations
-        for (groups, contact_weight, silhouette_weight), cap in zip(phases, caps):
-            iterations.append(self._phase(heads, fit, groups, contact_weight, silhouette_weight, cap, deadline)
-                              if cfg.enabled else 0)
+        for phase_groups, phase_weights, cap in zip(groups, weights, caps):
+            iterations.append(self._phase(heads, fit, phase_groups, phase_weights, cap, deadline) if cfg.enabled else 0)
         with torch.no_grad():
             delta, camera = heads(features)
         return Refinement(delta[0], camera[0], before, self.measure(delta, camera, targets), iterations,
@@ -156,22 +164,22 @@ class Refiner:
         values = F.grid_sample(outside[:, None], uv[:, :, None], mode="bilinear", padding_mode="border", align_corners=False)
         return values.mean()
 
-    def _objective(self, heads: Heads, fit: PhotoFit, contact_weight: float, silhouette_weight: float) -> torch.Tensor:
+    def _objective(self, heads: Heads, fit: PhotoFit, weights: PhaseWeights) -> torch.Tensor:
         delta, camera = heads(fit.features)
-        loss = contact_weight * self.losses.contact(delta, camera, fit.targets)["loss"]
-        if self.cfg.containment_weight and fit.outside is not None:
-            loss = loss + self.cfg.containment_weight * self._outside(delta, camera, fit.outside)
+        loss = weights.contact * self.losses.contact(delta, camera, fit.targets)["loss"]
+        if weights.containment and fit.outside is not None:
+            loss = loss + weights.containment * self._outside(delta, camera, fit.outside)
         if self.cfg.scale_prior_weight:
             loss = loss + self.cfg.scale_prior_weight * (camera[:, 5] / fit.reference_scale).log().square().mean()
-        if silhouette_weight:
-            loss = loss + silhouette_weight * self.losses.silhouette(delta, camera, fit.targets)["loss"]
+        if weights.silhouette:
+            loss = loss + weights.silhouette * self.losses.silhouette(delta, camera, fit.targets)["loss"]
         if self.cfg.rigidity_weight:
             change = self._lengths(self.losses.template + delta) / fit.reference_lengths - 1
             loss = loss + self.cfg.rigidity_weight * change.square().mean()
         return loss
 
-    def _phase(self, heads: Heads, fit: PhotoFit, groups: list[tuple[nn.Module, float]], contact_weight: float,
-               silhouette_weight: float, cap: int, deadline: float) -> int:
+    def _phase(self, heads: Heads, fit: PhotoFit, groups: list[tuple[nn.Module, float]], weights: PhaseWeights,
+               cap: int, deadline: float) -> int:
         """Run one phase; the heads keep their best state. Returns the iterations made. The head the
         phase does not update is frozen, so backward skips its weights."""
         modules = [module for module, _ in groups]
@@ -183,7 +191,7 @@ class Refiner:
         for step in range(cap):
             if time.perf_counter() > deadline:
                 break
-            loss = self._objective(heads, fit, contact_weight, silhouette_weight)
+            loss = self._objective(heads, fit, weights)
             value = float(loss.detach())
             if value < best:
                 best, best_state = value, [{k: v.detach().clone() for k, v in m.named_parameters()} for m in modules]
@@ -199,7 +207,7 @@ class Refiner:
             optimizer.step()
         else:
             step = cap
-        final = float(self._objective(heads, fit, contact_weight, silhouette_weight).detach())
+        final = float(self._objective(heads, fit, weights).detach())
         if best_state is not None and final > best:
             with torch.no_grad():
                 for module, state in zip(modules, best_state):

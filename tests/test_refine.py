@@ -1,0 +1,93 @@
+"""Online refinement (``garmentkit.retarget.refine``) on the embedded astronaut photo with the
+shipped T-shirt checkpoint: it lowers L_c within its caps and keeps the garment's edges, it leaves
+the prediction alone when disabled, and the containment term pulls a garment that sticks out of the
+person mask back in."""
+
+from dataclasses import replace
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+import torch
+
+from garmentkit.camera import Camera, project, to_pixels
+from garmentkit.config import load_config
+from garmentkit.config_checks import typed_section
+from garmentkit.errors import ConfigError
+from garmentkit.frontend.image_io import load_image
+from garmentkit.photo import as_batch, outside_distance, photo_arrays
+from garmentkit.retarget.config import RefineConfig
+from garmentkit.retarget.refine import Refiner
+from garmentkit.retarget.retargeter import Retargeter
+
+ASTRONAUT = Path(__file__).resolve().parents[1] / "garmentkit" / "assets" / "astronaut.jpg"
+
+
+@pytest.fixture(scope="module")
+def setup(tmp_path_factory):
+    """The T-shirt retargeter (shipped checkpoint) and the astronaut's photo batch."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("GARMENTKIT_HOME", str(tmp_path_factory.mktemp("home")))
+        retargeter = Retargeter(load_config(["garment=tshirt", "refine.time_budget_s=10"]))
+    detection = retargeter.detect(load_image(ASTRONAUT))
+    arrays = photo_arrays(detection, retargeter.resolution)
+    return retargeter, detection, arrays
+
+
+def refiner(retargeter: Retargeter, **changes) -> Refiner:
+    return Refiner(retargeter.model, retargeter.bundle, retargeter.loss_cfg, replace(retargeter.refine_cfg, **changes))
+
+
+def share_outside(retargeter: Retargeter, delta: torch.Tensor, camera: torch.Tensor, person: np.ndarray) -> float:
+    """Share of the garment's projected vertices that land outside ``person`` (crop mask)."""
+    uv = project(torch.from_numpy(retargeter.template)[None] + delta[None], Camera.from_vector(camera[None]))
+    pixels = to_pixels(uv[0], person.shape[0]).numpy().astype(int).clip(0, person.shape[0] - 1)
+    return float((~person[pixels[:, 1], pixels[:, 0]]).mean())
+
+
+def test_refinement_lowers_the_contact_loss_within_its_caps_and_keeps_the_edges(setup):
+    retargeter, detection, arrays = setup
+    result = refiner(retargeter).run(as_batch({**arrays, "outside": outside_distance(detection)}))
+    caps = retargeter.refine_cfg.iterations
+    assert result.after["Lc_pct"] < 0.8 * result.before["Lc_pct"], (result.before, result.after)
+    assert all(0 < n <= cap for n, cap in zip(result.iterations, caps)), result.iterations
+    assert result.after["edge_change_pct"] < result.before["edge_change_pct"] + 5.0  # no collapse, no blow-up
+
+
+def test_disabled_refinement_returns_the_feed_forward_prediction(setup):
+    retargeter, detection, arrays = setup
+    batch = as_batch({**arrays, "outside": outside_distance(detection)})
+    result = refiner(retargeter, enabled=False).run(batch)
+    with torch.no_grad():
+        out = retargeter.model(batch["inputs"])
+    assert result.iterations == [0, 0, 0]
+    assert torch.allclose(result.delta, out.delta[0]) and torch.allclose(result.camera, out.camera[0])
+    assert result.before == result.after
+
+
+def test_containment_pulls_a_garment_that_sticks_out_back_into_the_person(setup):
+    """A person mask made narrower than the garment: with the containment term fewer of the garment's
+    vertices stay outside it than without, and the contact loss still drops."""
+    retargeter, detection, arrays = setup
+    size = detection.body2d.size
+    with torch.no_grad():
+        out = retargeter.model(as_batch(arrays)["inputs"])
+    uv = project(torch.from_numpy(retargeter.template)[None] + out.delta, Camera.from_vector(out.camera))
+    hull = cv2.convexHull(to_pixels(uv[0], size).numpy().astype(np.int32))
+    silhouette = cv2.fillConvexPoly(np.zeros((size, size), np.uint8), hull, 1)
+    person = cv2.erode(silhouette, np.ones((9, 9), np.uint8)).astype(bool)  # 4 px in from the garment's outline
+    narrow = replace(detection, body2d=replace(detection.body2d, person_mask=person))
+    batch = as_batch({**arrays, "outside": outside_distance(narrow)})
+    free = refiner(retargeter, containment_weights=[0.0, 0.0, 0.0]).run(batch)
+    held = refiner(retargeter).run(batch)
+    outside_free = share_outside(retargeter, free.delta, free.camera, person)
+    outside_held = share_outside(retargeter, held.delta, held.camera, person)
+    assert outside_held < outside_free - 0.03, (outside_free, outside_held)
+    assert held.after["Lc_pct"] < held.before["Lc_pct"]
+
+
+@pytest.mark.parametrize("weights", [[1.0, 2.0], [1.0, -1.0, 1.0]])
+def test_containment_weights_are_three_non_negative_numbers(weights):
+    with pytest.raises(ConfigError, match="refine.containment_weights"):
+        typed_section(load_config([f"refine.containment_weights={weights}"]).refine, RefineConfig)
