@@ -12,13 +12,13 @@ from pathlib import Path
 import numpy as np
 
 
-def per_photo(results: Path, method: str) -> dict[str, dict]:
-    """The stored records of ``method`` (``benchmark.results.MethodStore`` folders) by photo name."""
-    stem = method.replace("+", "_")
-    folder = next((p for p in results.iterdir() if p.name.rsplit("-", 1)[0] == stem), None)
+def per_photo(results: Path, report: dict, method: str) -> dict[str, dict]:
+    """The stored records of ``method`` by photo name, from the results folder the report names."""
+    folder = report.get("results_folders", {}).get(method)
     if folder is None:
-        raise SystemExit(f"error: no results of {method} in {results}")
-    return {p.stem: json.loads(p.read_text()) for p in folder.glob("*.json")}
+        raise SystemExit(f"error: the report names no results of {method}: rerun `garmentkit benchmark garment={report['garment']}` "
+                         "(it resumes and rewrites the report)")
+    return {p.stem: json.loads(p.read_text()) for p in (results / folder).glob("*.json")}
 
 
 def main() -> None:
@@ -32,8 +32,9 @@ def main() -> None:
         report = args.root / garment / "benchmark.json"
         if not report.is_file():
             raise SystemExit(f"error: {report} not found: run `garmentkit benchmark garment={garment}` first")
-        results = args.root / garment / "results" / json.loads(report.read_text())["set"]
-        a, b = per_photo(results, args.a), per_photo(results, args.b)
+        summary = json.loads(report.read_text())
+        results = args.root / garment / "results" / summary["set"]
+        a, b = per_photo(results, summary, args.a), per_photo(results, summary, args.b)
         names = sorted(n for n in a if a[n].get("detected") and b.get(n, {}).get("detected"))
         x = np.array([a[n]["error_2d_pct"] for n in names])
         y = np.array([b[n]["error_2d_pct"] for n in names])

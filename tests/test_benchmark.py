@@ -122,6 +122,8 @@ def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
         assert entry["photos"] == 2 and entry["detected"] >= 1
         assert 0 < entry["error_2d_pct"]["mean"] < 30 and 0 < entry["silhouette_iou"]["mean"] <= 1
         assert entry["seconds"] > 0
+    results = result.folder / "results" / report["set"]
+    assert all(len(list((results / report["results_folders"][m]).glob("*.json"))) == 2 for m in rows)  # where each method's photos are
     table = (result.folder / "benchmark.md").read_text()
     assert "| crnet-synthetic+refine |" in table and "2D error %" in table
     assert (result.folder / "benchmark.png").is_file()

@@ -80,7 +80,8 @@ def _tables(bench: BenchmarkConfig, bundle: GarmentBundle, methods: Methods, syn
     """The JSON summary and the Markdown parts of the synthetic and real tables (with the speed line)."""
     summary = {"garment": bundle.name, "set": synthetic.key, "num_images": bench.num_images,
                "unavailable": methods.unavailable,
-               "synthetic": summarise(_records(synthetic, tables["synthetic"]), SYNTHETIC_MEASURES)}
+               "synthetic": summarise(_records(synthetic, tables["synthetic"]), SYNTHETIC_MEASURES),
+               "results_folders": {m: store.folder.name for m, store in tables["synthetic"].items()}}
     title = (f"{bundle.name}: {bench.num_images} held-out benchmark photos (physics-draped, seed {bench.seed}, "
              f"set {synthetic.key}); {_detected(summary['synthetic'])} detected")
     text = [markdown_table(summary["synthetic"], SYNTHETIC_MEASURES, title)]

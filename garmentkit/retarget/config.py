@@ -23,15 +23,15 @@ class RefineConfig:
     whole garment away from the contact points, and stronger in the deformation phases, which can
     narrow a torso or a sleeve.
 
-    ``iterations``, ``lr_camera`` and ``containment_weights`` were picked among candidates on the
-    development sets (the synthetic benchmark set of seed 8,000,000 and the unlabelled
-    ``realdata-train`` photos); the retarget issue's closing note has the numbers.
+    ``containment_weights`` were picked on the development sets (the synthetic benchmark set of
+    seed 8,000,000 and the unlabelled ``realdata-train`` photos; the retarget issue's closing note
+    has the numbers).
     """
 
     enabled: bool = True
-    iterations: list[int] = values_field(20, 10, 20)  # caps of phases 1, 2, 3 (chosen on the dev sets, see below)
+    iterations: list[int] = values_field(10, 10, 20)  # caps of phases 1, 2, 3 (chosen on the benchmark dev set)
     warm_iterations: list[int] = values_field(5, 5, 15)  # caps when warm-started (the next video frame)
-    lr_camera: float = 5e-3  # Adam on the camera head
+    lr_camera: float = 2e-3  # Adam on the camera head
     lr_deformation: float = 1e-3  # Adam on the deformation head
     phase3_lr_scale: list[float] = values_field(0.01, 0.1)  # camera, deformation (paper)
     phase3_contact_weight: float = 0.5
