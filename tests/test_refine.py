@@ -87,6 +87,17 @@ def test_containment_pulls_a_garment_that_sticks_out_back_into_the_person(setup)
     assert held.after["Lc_pct"] < held.before["Lc_pct"]
 
 
+def test_the_bolder_refit_keeps_the_fit_with_the_lower_objective(setup):
+    """With the restart always on, refinement fits twice (the second time with a bolder camera phase)
+    and keeps the better fit: its final objective is never above the single fit's."""
+    retargeter, detection, arrays = setup
+    batch = as_batch({**arrays, "outside": outside_distance(detection)})
+    single = refiner(retargeter).run(batch)
+    restarted = refiner(retargeter, restart_outside_share=0.0).run(batch)
+    assert restarted.objective <= single.objective
+    assert restarted.seconds > single.seconds  # it did fit twice
+
+
 @pytest.mark.parametrize("weights", [[1.0, 2.0], [1.0, -1.0, 1.0]])
 def test_containment_weights_are_three_non_negative_numbers(weights):
     with pytest.raises(ConfigError, match="refine.containment_weights"):

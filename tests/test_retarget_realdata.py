@@ -23,8 +23,8 @@ MIN_IOU = 0.3
 MIN_INSIDE = 0.9
 #: The known miss, with the bound it does reach: a crouching child seen from the side, bent forward
 #: about 45 degrees and blurred by motion; the T-shirt stays upright and its hem hangs into the gap
-#: under his arm (89 % inside). A camera phase with bigger steps tips it forward (94 %), but costs
-#: 1.3 points of 2D error on the dress's synthetic dev set (issue 8's closing note).
+#: under his arm (89 % inside). The opt-in ``refine.restart_outside_share=0.1`` tips it forward (94 %);
+#: it is off by default because it did not help on the development sets (issue 8's closing note).
 INSIDE_EXCEPTIONS = {"COCO_val2014_000000000474.jpg": 0.85}
 
 @pytest.fixture(scope="module")

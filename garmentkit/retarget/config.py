@@ -23,6 +23,12 @@ class RefineConfig:
     whole garment away from the contact points, and stronger in the deformation phases, which can
     narrow a torso or a sleeve.
 
+    ``restart_outside_share`` (off by default): when more than this share of the refined garment's
+    vertices lies outside the person mask, refinement runs again with a bolder camera phase
+    (``restart_camera_lr_scale`` times the camera learning rate, twice its cap) and keeps the fit
+    with the lower final objective; it tips a garment forward onto a person bent at the hips, but on
+    the development sets it acted only on failed detections and made those worse, so it is opt-in.
+
     ``containment_weights`` were picked on the development sets (the synthetic benchmark set of
     seed 8,000,000 and the unlabelled ``realdata-train`` photos; the retarget issue's closing note
     has the numbers).
@@ -39,6 +45,8 @@ class RefineConfig:
     rigidity_weight: float = 1.0
     scale_prior_weight: float = 2.0
     containment_weights: list[float] = values_field(5.0, 20.0, 20.0)  # phases 1, 2, 3
+    restart_outside_share: float = 1.0  # opt-in (e.g. 0.1): refit with a bolder camera phase when more is outside
+    restart_camera_lr_scale: float = 2.5  # that refit's camera learning rate (and twice its camera-phase cap)
     tolerance: float = 1e-3
     patience: int = 5
     time_budget_s: float = 1.5
@@ -58,6 +66,8 @@ class RefineConfig:
             require(getattr(self, name) >= 0, f"refine.{name}", "must be >= 0")
         require(0 <= self.tolerance < 1, "refine.tolerance", "must be in [0, 1)")
         require(self.patience >= 1, "refine.patience", "must be at least 1")
+        require(0 <= self.restart_outside_share <= 1, "refine.restart_outside_share", "must be a share in [0, 1] (1: never refit)")
+        require(1 <= self.restart_camera_lr_scale <= 100, "refine.restart_camera_lr_scale", "must be in 1..100")
         for name in ("time_budget_s", "warm_time_budget_s"):
             require(getattr(self, name) > 0, f"refine.{name}", "must be positive")
 

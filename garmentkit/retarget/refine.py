@@ -50,7 +50,8 @@ class Heads:
 class Refinement:
     """One photo's result: ΔM (M, 3) and camera (6,), the measures before and after refinement
     (``Lc_pct``, ``Ld_pct``: % of the crop side; ``edge_change_pct``: mean relative change of the
-    edge lengths from the template), the iterations of each phase, seconds, and the refined heads."""
+    edge lengths from the template), the iterations of each phase, seconds, the refined heads and the
+    final objective."""
 
     delta: torch.Tensor
     camera: torch.Tensor
@@ -59,6 +60,7 @@ class Refinement:
     iterations: list[int]
     seconds: float
     heads: Heads
+    objective: float  # the final value of phase 3's objective
 
 
 @dataclass
@@ -134,41 +136,66 @@ class Refiner:
         began = time.perf_counter()
         with torch.no_grad():
             features = self.model.features(batch["inputs"])
-        heads = (start or Heads.of(self.model)).copy()
+        cfg, warm = self.cfg, start is not None
+        start = start or Heads.of(self.model)
         targets = PhotoTargets.of(batch)
         with torch.no_grad():
-            delta, camera = heads(features)
+            delta, camera = start(features)
         before = self.measure(delta, camera, targets)
         with torch.no_grad():  # the plausibility terms refer to CRNet's own prediction, so warm starts cannot drift
             own_delta, own_camera = Heads(self.model.deformation_head, self.model.camera_head)(features)
         fit = PhotoFit(features, targets, self._lengths(self.losses.template + own_delta), own_camera[:, 5], batch.get("outside"))
-        cfg, warm = self.cfg, start is not None
         deadline = began + (cfg.warm_time_budget_s if warm else cfg.time_budget_s)
-        scale_c, scale_d = cfg.phase3_lr_scale
-        groups = [[(heads.camera, cfg.lr_camera)], [(heads.deformation, cfg.lr_deformation)],
-                  [(heads.camera, cfg.lr_camera * scale_c), (heads.deformation, cfg.lr_deformation * scale_d)]]
-        weights = [PhaseWeights(1.0, 0.0, cfg.containment_weights[0]), PhaseWeights(1.0, 0.0, cfg.containment_weights[1]),
-                   PhaseWeights(cfg.phase3_contact_weight, cfg.silhouette_weight, cfg.containment_weights[2])]
-        iterations = []
         caps = cfg.warm_iterations if warm else cfg.iterations
-        for phase_groups, phase_weights, cap in zip(groups, weights, caps):
-            iterations.append(self._phase(heads, fit, phase_groups, phase_weights, cap, deadline) if cfg.enabled else 0)
+        heads, iterations = self._fit(start, fit, cfg.lr_camera, caps, deadline)
+        objective = self._final_objective(heads, fit)
+        if not warm and cfg.enabled and self._share_outside(heads, fit) > cfg.restart_outside_share:
+            bold, bold_iterations = self._fit(start, fit, cfg.lr_camera * cfg.restart_camera_lr_scale, [2 * caps[0], *caps[1:]], deadline)
+            bold_objective = self._final_objective(bold, fit)
+            if bold_objective < objective:
+                heads, iterations, objective = bold, bold_iterations, bold_objective
         with torch.no_grad():
             delta, camera = heads(features)
         return Refinement(delta[0], camera[0], before, self.measure(delta, camera, targets), iterations,
-                          time.perf_counter() - began, heads)
+                          time.perf_counter() - began, heads, objective)
 
-    def _outside(self, delta: torch.Tensor, camera: torch.Tensor, outside: torch.Tensor) -> torch.Tensor:
-        """Mean distance (normalised crop units) of the garment's projected vertices outside the person mask."""
+    def _weights(self) -> list[PhaseWeights]:
+        cfg = self.cfg
+        return [PhaseWeights(1.0, 0.0, cfg.containment_weights[0]), PhaseWeights(1.0, 0.0, cfg.containment_weights[1]),
+                PhaseWeights(cfg.phase3_contact_weight, cfg.silhouette_weight, cfg.containment_weights[2])]
+
+    def _fit(self, start: Heads, fit: PhotoFit, lr_camera: float, caps: list[int], deadline: float) -> tuple[Heads, list[int]]:
+        """The three phases on a copy of ``start``; the refined heads and each phase's iterations."""
+        heads, cfg = start.copy(), self.cfg
+        scale_c, scale_d = cfg.phase3_lr_scale
+        groups = [[(heads.camera, lr_camera)], [(heads.deformation, cfg.lr_deformation)],
+                  [(heads.camera, lr_camera * scale_c), (heads.deformation, cfg.lr_deformation * scale_d)]]
+        iterations = [self._phase(heads, fit, phase_groups, phase_weights, cap, deadline) if cfg.enabled else 0
+                      for phase_groups, phase_weights, cap in zip(groups, self._weights(), caps)]
+        return heads, iterations
+
+    @torch.no_grad()
+    def _final_objective(self, heads: Heads, fit: PhotoFit) -> float:
+        return float(self._objective(heads, fit, self._weights()[2]))
+
+    @torch.no_grad()
+    def _share_outside(self, heads: Heads, fit: PhotoFit) -> float:
+        """Share of the garment's projected vertices outside the person mask (0 if it is unknown)."""
+        if fit.outside is None:
+            return 0.0
+        delta, camera = heads(fit.features)
+        return float((self._outside_distances(delta, camera, fit.outside) > 0).float().mean())
+
+    def _outside_distances(self, delta: torch.Tensor, camera: torch.Tensor, outside: torch.Tensor) -> torch.Tensor:
+        """(1, 1, M, 1) distance (normalised crop units) of each projected garment vertex outside the person mask."""
         uv = project(self.losses.template + delta, Camera.from_vector(camera))
-        values = F.grid_sample(outside[:, None], uv[:, :, None], mode="bilinear", padding_mode="border", align_corners=False)
-        return values.mean()
+        return F.grid_sample(outside[:, None], uv[:, :, None], mode="bilinear", padding_mode="border", align_corners=False)
 
     def _objective(self, heads: Heads, fit: PhotoFit, weights: PhaseWeights) -> torch.Tensor:
         delta, camera = heads(fit.features)
         loss = weights.contact * self.losses.contact(delta, camera, fit.targets)["loss"]
         if weights.containment and fit.outside is not None:
-            loss = loss + weights.containment * self._outside(delta, camera, fit.outside)
+            loss = loss + weights.containment * self._outside_distances(delta, camera, fit.outside).mean()
         if self.cfg.scale_prior_weight:
             loss = loss + self.cfg.scale_prior_weight * (camera[:, 5] / fit.reference_scale).log().square().mean()
         if weights.silhouette:
