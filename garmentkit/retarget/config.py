@@ -24,7 +24,7 @@ class RefineConfig:
     narrow a torso or a sleeve.
 
     ``restart_outside_share`` (off by default): when more than this share of the refined garment's
-    vertices lies outside the person mask, refinement runs again with a bolder camera phase
+    vertices lies outside the person mask (photos and first video frames), refinement runs again with a bolder camera phase
     (``restart_camera_lr_scale`` times the camera learning rate, twice its cap) and keeps the fit
     with the lower final objective; it tips a garment forward onto a person bent at the hips, but on
     the development sets it acted only on failed detections and made those worse, so it is opt-in.
