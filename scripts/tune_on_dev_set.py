@@ -26,7 +26,7 @@ def main() -> None:
     parser.add_argument("--variant", action="append", default=[], help="overrides of one variant ('' = as configured)")
     parser.add_argument("overrides", nargs="*", help="overrides common to all variants (e.g. benchmark.train_images=DIR)")
     args = parser.parse_args()
-    reports = Path(load_config([]).output_dir) / "benchmark-dev"  # never over the test set's reports
+    reports = Path(load_config(args.overrides).output_dir) / "benchmark-dev"  # never over the test set's reports
     common = [f"garment={args.garment}", f"benchmark.seed={DEV_SEED}", f"benchmark.num_images={args.photos}", f"benchmark.dir={reports}",
               f"benchmark.methods=[{args.methods}]", "benchmark.clips=0", "benchmark.figure_photos=0", *args.overrides]
     bundle = load_garment(args.garment)
