@@ -27,6 +27,7 @@ MIN_INSIDE = 0.9
 #: it is off by default because it did not help on the development sets (issue 8's closing note).
 INSIDE_EXCEPTIONS = {"COCO_val2014_000000000474.jpg": 0.85}
 
+
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     photos = sorted(p for p in REALDATA.glob("*") if p.suffix.lower() in (".jpg", ".png")) if REALDATA.is_dir() else []

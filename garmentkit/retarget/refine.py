@@ -29,14 +29,15 @@ from garmentkit.retarget.config import RefineConfig
 
 @dataclass
 class Heads:
-    """The two heads being refined (copies; the model is left as it is)."""
+    """The two heads of a CRNet; refinement fine-tunes a ``copy``, so the model is left as it is."""
 
     deformation: nn.Module
     camera: nn.Module
 
     @classmethod
     def of(cls, model: CRNet) -> "Heads":
-        return cls(copy.deepcopy(model.deformation_head), copy.deepcopy(model.camera_head))
+        """The model's own heads (not a copy)."""
+        return cls(model.deformation_head, model.camera_head)
 
     def copy(self) -> "Heads":
         return Heads(copy.deepcopy(self.deformation), copy.deepcopy(self.camera))
@@ -115,6 +116,8 @@ class Refiner:
         self.losses = PhotoLosses(bundle, loss_cfg)
         edges, _ = undirected_edges(bundle.faces)
         self.edges = torch.from_numpy(edges.astype(np.int64))
+        self.phase_weights = [PhaseWeights(1.0, 0.0, cfg.containment_weights[0]), PhaseWeights(1.0, 0.0, cfg.containment_weights[1]),
+                              PhaseWeights(cfg.phase3_contact_weight, cfg.silhouette_weight, cfg.containment_weights[2])]
         _warm_up_optimizer()
 
     def _lengths(self, vertices: torch.Tensor) -> torch.Tensor:
@@ -137,19 +140,20 @@ class Refiner:
         with torch.no_grad():
             features = self.model.features(batch["inputs"])
         cfg, warm = self.cfg, start is not None
-        start = start or Heads.of(self.model)
+        own = Heads.of(self.model)
+        start = start or own  # ``_fit`` refines a copy
         targets = PhotoTargets.of(batch)
         with torch.no_grad():
             delta, camera = start(features)
         before = self.measure(delta, camera, targets)
         with torch.no_grad():  # the plausibility terms refer to CRNet's own prediction, so warm starts cannot drift
-            own_delta, own_camera = Heads(self.model.deformation_head, self.model.camera_head)(features)
+            own_delta, own_camera = own(features)
         fit = PhotoFit(features, targets, self._lengths(self.losses.template + own_delta), own_camera[:, 5], batch.get("outside"))
         deadline = began + (cfg.warm_time_budget_s if warm else cfg.time_budget_s)
         caps = cfg.warm_iterations if warm else cfg.iterations
         heads, iterations = self._fit(start, fit, cfg.lr_camera, caps, deadline)
         objective = self._final_objective(heads, fit)
-        if not warm and cfg.enabled and self._share_outside(heads, fit) > cfg.restart_outside_share:
+        if not warm and cfg.enabled and cfg.restart_outside_share < 1 and self._share_outside(heads, fit) > cfg.restart_outside_share:
             bold, bold_iterations = self._fit(start, fit, cfg.lr_camera * cfg.restart_camera_lr_scale, [2 * caps[0], *caps[1:]], deadline)
             bold_objective = self._final_objective(bold, fit)
             if bold_objective < objective:
@@ -159,11 +163,6 @@ class Refiner:
         return Refinement(delta[0], camera[0], before, self.measure(delta, camera, targets), iterations,
                           time.perf_counter() - began, heads, objective)
 
-    def _weights(self) -> list[PhaseWeights]:
-        cfg = self.cfg
-        return [PhaseWeights(1.0, 0.0, cfg.containment_weights[0]), PhaseWeights(1.0, 0.0, cfg.containment_weights[1]),
-                PhaseWeights(cfg.phase3_contact_weight, cfg.silhouette_weight, cfg.containment_weights[2])]
-
     def _fit(self, start: Heads, fit: PhotoFit, lr_camera: float, caps: list[int], deadline: float) -> tuple[Heads, list[int]]:
         """The three phases on a copy of ``start``; the refined heads and each phase's iterations."""
         heads, cfg = start.copy(), self.cfg
@@ -171,12 +170,12 @@ class Refiner:
         groups = [[(heads.camera, lr_camera)], [(heads.deformation, cfg.lr_deformation)],
                   [(heads.camera, lr_camera * scale_c), (heads.deformation, cfg.lr_deformation * scale_d)]]
         iterations = [self._phase(heads, fit, phase_groups, phase_weights, cap, deadline) if cfg.enabled else 0
-                      for phase_groups, phase_weights, cap in zip(groups, self._weights(), caps)]
+                      for phase_groups, phase_weights, cap in zip(groups, self.phase_weights, caps)]
         return heads, iterations
 
     @torch.no_grad()
     def _final_objective(self, heads: Heads, fit: PhotoFit) -> float:
-        return float(self._objective(heads, fit, self._weights()[2]))
+        return float(self._objective(heads, fit, self.phase_weights[2]))
 
     @torch.no_grad()
     def _share_outside(self, heads: Heads, fit: PhotoFit) -> float:
