@@ -88,14 +88,26 @@ def test_containment_pulls_a_garment_that_sticks_out_back_into_the_person(setup)
 
 
 def test_the_bolder_refit_keeps_the_fit_with_the_lower_objective(setup):
-    """With the restart always on, refinement fits twice (the second time with a bolder camera phase)
-    and keeps the better fit: its final objective is never above the single fit's."""
+    """With the refit's thresholds wide open, refinement fits twice (the second time with a bolder
+    camera phase) and keeps the better fit: its final objective is never above the single fit's."""
     retargeter, detection, arrays = setup
     batch = as_batch({**arrays, "outside": outside_distance(detection)})
-    single = refiner(retargeter).run(batch)
-    restarted = refiner(retargeter, restart_outside_share=0.0).run(batch)
+    single = refiner(retargeter, restart_outside_share=1.0).run(batch)
+    restarted = refiner(retargeter, restart_outside_share=0.0, restart_contact_below_pct=100.0).run(batch)
     assert restarted.objective <= single.objective
     assert restarted.seconds > single.seconds  # it did fit twice
+
+
+def test_a_fit_that_missed_its_contacts_is_not_refit(setup):
+    """However much of the garment lies outside the person, a fit whose L_c stays above
+    ``restart_contact_below_pct`` is kept as it is (there the detection is in doubt, not the camera)."""
+    retargeter, detection, arrays = setup
+    batch = as_batch({**arrays, "outside": outside_distance(detection)})
+    single = refiner(retargeter, restart_outside_share=1.0).run(batch)
+    doubtful = refiner(retargeter, restart_outside_share=0.0, restart_contact_below_pct=1e-6).run(batch)
+    assert single.after["Lc_pct"] > 1e-6
+    assert torch.equal(doubtful.delta, single.delta) and torch.equal(doubtful.camera, single.camera)
+    assert doubtful.objective == single.objective
 
 
 @pytest.mark.parametrize("weights", [[1.0, 2.0], [1.0, -1.0, 1.0]])

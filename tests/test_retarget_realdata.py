@@ -21,11 +21,6 @@ REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
 SUITS = {"male-5-outdoor_0.jpg": "longsleeve", "COCO_val2014_000000000536.jpg": "dress"}
 MIN_IOU = 0.3
 MIN_INSIDE = 0.9
-#: The known miss, with the bound it does reach: a crouching child seen from the side, bent forward
-#: about 45 degrees and blurred by motion; the T-shirt stays upright and its hem hangs into the gap
-#: under his arm (89 % inside). The opt-in ``refine.restart_outside_share=0.1`` tips it forward (94 %);
-#: it is off by default because it did not help on the development sets (issue 8's closing note).
-INSIDE_EXCEPTIONS = {"COCO_val2014_000000000474.jpg": 0.85}
 
 
 @pytest.fixture(scope="module")
@@ -50,7 +45,7 @@ def results(tmp_path_factory):
 def test_the_garment_sits_on_the_person_in_every_photo(results):
     for name, (result, silhouette) in results.items():
         assert silhouette["silhouette_iou"] > MIN_IOU, (name, silhouette)
-        assert silhouette["inside_person"] >= INSIDE_EXCEPTIONS.get(name, MIN_INSIDE), (name, silhouette)
+        assert silhouette["inside_person"] >= MIN_INSIDE, (name, silhouette)
 
 
 def test_refinement_lowers_both_self_supervised_losses_on_most_photos(results):

@@ -23,13 +23,16 @@ class RefineConfig:
     whole garment away from the contact points, and stronger in the deformation phases, which can
     narrow a torso or a sleeve.
 
-    ``restart_outside_share`` (off by default): when more than this share of the refined garment's
-    vertices lies outside the person mask (photos and first video frames), refinement runs again with a bolder camera phase
-    (``restart_camera_lr_scale`` times the camera learning rate, twice its cap) and keeps the fit
-    with the lower final objective; it tips a garment forward onto a person bent at the hips, but on
-    the development sets it acted only on failed detections and made those worse, so it is opt-in.
+    ``restart_outside_share`` and ``restart_contact_below_pct``: when the fit of a photo (or a video's
+    first frame) met its contacts (L_c below ``restart_contact_below_pct`` % of the crop) yet leaves
+    more than ``restart_outside_share`` of the garment's vertices outside the person mask, the camera
+    most likely sits in a wrong basin (a person bent at the hips, the garment left upright), so
+    refinement runs again with a bolder camera phase (``restart_camera_lr_scale`` times the camera
+    learning rate, twice its cap) and keeps the fit with the lower final objective. A fit that missed
+    its contacts is not refit: there the detection is the doubt, and the bolder refit chased it (it made
+    failed detections worse on the development sets). ``restart_outside_share=1`` turns it off.
 
-    ``containment_weights`` were picked on the development sets (the synthetic benchmark set of
+    ``containment_weights`` and the refit's thresholds were picked on the development sets (the synthetic benchmark set of
     seed 8,000,000 and the unlabelled ``realdata-train`` photos; the retarget issue's closing note
     has the numbers).
     """
@@ -45,7 +48,8 @@ class RefineConfig:
     rigidity_weight: float = 1.0
     scale_prior_weight: float = 2.0
     containment_weights: list[float] = values_field(5.0, 20.0, 20.0)  # phases 1, 2, 3
-    restart_outside_share: float = 1.0  # opt-in (e.g. 0.1): refit with a bolder camera phase when more is outside
+    restart_outside_share: float = 0.05  # refit with a bolder camera phase when more than this share is outside...
+    restart_contact_below_pct: float = 1.0  # ...and the fit's L_c is below this (% of the crop)
     restart_camera_lr_scale: float = 2.5  # that refit's camera learning rate (and twice its camera-phase cap)
     tolerance: float = 1e-3
     patience: int = 5
@@ -67,6 +71,7 @@ class RefineConfig:
         require(0 <= self.tolerance < 1, "refine.tolerance", "must be in [0, 1)")
         require(self.patience >= 1, "refine.patience", "must be at least 1")
         require(0 <= self.restart_outside_share <= 1, "refine.restart_outside_share", "must be a share in [0, 1] (1: never refit)")
+        require(self.restart_contact_below_pct > 0, "refine.restart_contact_below_pct", "must be positive (% of the crop)")
         require(1 <= self.restart_camera_lr_scale <= 100, "refine.restart_camera_lr_scale", "must be in 1..100")
         for name in ("time_budget_s", "warm_time_budget_s"):
             require(getattr(self, name) > 0, f"refine.{name}", "must be positive")

@@ -153,7 +153,7 @@ class Refiner:
         caps = cfg.warm_iterations if warm else cfg.iterations
         heads, iterations = self._fit(start, fit, cfg.lr_camera, caps, deadline)
         objective = self._final_objective(heads, fit)
-        if not warm and cfg.enabled and cfg.restart_outside_share < 1 and self._share_outside(heads, fit) > cfg.restart_outside_share:
+        if not warm and cfg.enabled and self._wants_refit(heads, fit):
             bold, bold_iterations = self._fit(start, fit, cfg.lr_camera * cfg.restart_camera_lr_scale, [2 * caps[0], *caps[1:]], deadline)
             bold_objective = self._final_objective(bold, fit)
             if bold_objective < objective:
@@ -178,12 +178,16 @@ class Refiner:
         return float(self._objective(heads, fit, self.phase_weights[2]))
 
     @torch.no_grad()
-    def _share_outside(self, heads: Heads, fit: PhotoFit) -> float:
-        """Share of the garment's projected vertices outside the person mask (0 if it is unknown)."""
-        if fit.outside is None:
-            return 0.0
+    def _wants_refit(self, heads: Heads, fit: PhotoFit) -> bool:
+        """Whether a fit met its contacts yet left more than ``restart_outside_share`` of the garment's
+        projected vertices outside the person mask (``RefineConfig``: the sign of a wrong camera basin)."""
+        cfg = self.cfg
+        if fit.outside is None or cfg.restart_outside_share >= 1:
+            return False
         delta, camera = heads(fit.features)
-        return float((self._outside_distances(delta, camera, fit.outside) > 0).float().mean())
+        outside = float((self._outside_distances(delta, camera, fit.outside) > 0).float().mean())
+        return (outside > cfg.restart_outside_share
+                and self.losses.percent(delta, camera, fit.targets)["Lc_pct"] < cfg.restart_contact_below_pct)
 
     def _outside_distances(self, delta: torch.Tensor, camera: torch.Tensor, outside: torch.Tensor) -> torch.Tensor:
         """(1, 1, M, 1) distance (normalised crop units) of each projected garment vertex outside the person mask."""
