@@ -279,3 +279,24 @@ def test_boundary_points_include_holes_and_pad_small_masks():
     assert valid.sum() == 6 and not points[~valid].any()
     points, valid = boundary_points(np.zeros((32, 32), bool), 8)
     assert not valid.any() and points.shape == (8, 2)
+
+
+def test_vertex_normals_by_the_incidence_matrix_sum_the_faces_around_each_vertex():
+    """``vertex_face_incidence`` (one sparse product) gives each vertex the sum of its faces'
+    normals, batched, so the contour of two posed garments is the contour of each alone."""
+    from garmentkit.model.silhouette import contour_vertices, hem_vertices, vertex_face_incidence
+
+    rng = np.random.default_rng(0)
+    faces = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1], [1, 2, 5]])
+    incidence = vertex_face_incidence(faces, 6).to_dense()
+    expected = np.zeros((6, 5))
+    for f, face in enumerate(faces):
+        expected[face, f] = 1
+    np.testing.assert_array_equal(incidence.numpy(), expected)
+    vertices = torch.from_numpy(rng.normal(size=(2, 6, 3)).astype(np.float32))
+    cameras = torch.from_numpy(rng.normal(size=(2, 6)).astype(np.float32))
+    faces_t, hem = torch.from_numpy(faces), hem_vertices(faces, 6)
+    sparse = vertex_face_incidence(faces, 6)
+    both = contour_vertices(vertices, faces_t, sparse, cameras, hem)
+    for b in range(2):
+        assert torch.equal(both[b], contour_vertices(vertices[b:b + 1], faces_t, sparse, cameras[b:b + 1], hem)[0])

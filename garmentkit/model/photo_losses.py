@@ -14,7 +14,7 @@ from garmentkit.camera import Camera, project
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.model.config import LossConfig
 from garmentkit.model.losses import ContactRegions, contact_loss, silhouette_loss
-from garmentkit.model.silhouette import contour_vertices, hem_vertices
+from garmentkit.model.silhouette import contour_vertices, hem_vertices, vertex_face_incidence
 
 
 #: Normalised crop units to % of the crop side (the side spans 2 units).
@@ -44,6 +44,7 @@ class PhotoLosses:
         self.cfg = cfg
         self.template = torch.from_numpy(bundle.vertices.astype(np.float32)).to(device)
         self.faces = torch.from_numpy(bundle.faces.astype(np.int64)).to(device)
+        self.incidence = vertex_face_incidence(bundle.faces, len(bundle.vertices)).to(device)
         self.hem = hem_vertices(bundle.faces, len(bundle.vertices)).to(device)
         regions = ContactRegions.from_binding(bundle.binding)
         self.regions = replace(regions, vertex_index=regions.vertex_index.to(device), region_index=regions.region_index.to(device),
@@ -58,7 +59,7 @@ class PhotoLosses:
         """``silhouette_loss`` between the predicted garments' contour and hems and the clothing boundary."""
         vertices = self.template + delta
         uv = project(vertices, Camera.from_vector(camera))
-        contour = contour_vertices(vertices, self.faces, camera, self.hem)
+        contour = contour_vertices(vertices, self.faces, self.incidence, camera, self.hem)
         return silhouette_loss(uv, contour, targets.boundary, targets.boundary_valid, threshold=self.cfg.silhouette_threshold)
 
     @torch.no_grad()
