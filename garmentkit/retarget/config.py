@@ -32,9 +32,9 @@ class RefineConfig:
     its contacts is not refit: there the detection is the doubt, and the bolder refit chased it (it made
     failed detections worse on the development sets). ``restart_outside_share=1`` turns it off.
 
-    ``containment_weights`` and the refit's thresholds were picked on the development sets (the synthetic benchmark set of
-    seed 8,000,000 and the unlabelled ``realdata-train`` photos; the retarget issue's closing note
-    has the numbers).
+    ``containment_weights`` and the refit's thresholds were picked on the development sets (the
+    synthetic benchmark set of seed 8,000,000, a crouching one of seed 8,100,000 and the unlabelled
+    ``realdata-train`` photos; the retarget issue's closing notes have the numbers).
     """
 
     enabled: bool = True
