@@ -141,3 +141,17 @@ def test_a_garment_without_a_checkpoint_names_the_pipeline_command(monkeypatch):
     monkeypatch.setattr(retargeter, "find_checkpoint", lambda bundle: None)
     with pytest.raises(InputError, match=r"no trained checkpoint; make one with `garmentkit pipeline garment=sleeveless`"):
         retargeter.Retargeter(load_config(["garment=sleeveless"]))
+
+
+def test_result_json_warns_when_refinement_leaves_the_contacts_far_from_their_keypoints(sample_state, tmp_path):
+    """A refined L_c above ``export.doubt_contact_pct`` (on the dev sets: wrong detections) is named in
+    ``result.json``'s warnings; a good fit, or an unrefined one, has none."""
+    state, _ = sample_state
+    bundle, cfg = load_garment("tshirt"), ExportConfig()
+    far = {**state.measures, "after": {"Lc_pct": 4.2, "Ld_pct": 1.0}}
+    done = export(replace(state, measures=far), bundle, cfg, LossConfig(), tmp_path / "far")
+    (warning,) = json.loads((done.folder / "result.json").read_text())["warnings"]
+    assert "4.2 %" in warning and "export.doubt_contact_pct=3" in warning and "--person" in warning
+    assert export(state, bundle, cfg, LossConfig(), tmp_path / "good").summary["warnings"] == []
+    unrefined = {**far, "refined": False}
+    assert export(replace(state, measures=unrefined), bundle, cfg, LossConfig(), tmp_path / "ff").summary["warnings"] == []

@@ -94,6 +94,8 @@ def retarget(
     typer.echo(f"L_c          {b['Lc_pct']:.2f} % -> {a['Lc_pct']:.2f} % of the crop; L_d {b['Ld_pct']:.2f} % -> {a['Ld_pct']:.2f} %")
     sil = done.summary["measures"]["silhouette"]
     typer.echo(f"silhouette   IoU {sil['silhouette_iou']:.2f} with the clothing mask, {100 * sil['inside_person']:.0f} % inside the person")
+    for warning in done.summary["warnings"]:
+        typer.echo(f"warning      {warning}")
     typer.echo(f"wrote        {folder} (overlay.png, garment.obj, garment.glb, camera.json, mask.png, views.png, diagnostic.png, result.json)")
 
 

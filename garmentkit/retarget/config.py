@@ -84,11 +84,15 @@ class ExportConfig:
     views: list[float] = values_field(-90.0, -45.0, 45.0, 90.0, 180.0)  # yaw offsets of the view strip, degrees
     view_size: int = 320  # pixels per view
     overlay_alpha: float = 0.8  # opacity of the garment in overlay.png
+    #: ``result.json`` (and ``retarget``) warn when refinement leaves L_c above this (% of the crop):
+    #: on the development sets every such fit was a wrong detection (2D error 37-49 %, IoU 0.10-0.13).
+    doubt_contact_pct: float = 3.0
 
     def __post_init__(self) -> None:
         require(1 <= len(self.views) <= 12, "export.views", "must list 1..12 yaw offsets")
         require(64 <= self.view_size <= 2048, "export.view_size", "must be in 64..2048 pixels")
         require(0 < self.overlay_alpha <= 1, "export.overlay_alpha", "must be in (0, 1]")
+        require(self.doubt_contact_pct > 0, "export.doubt_contact_pct", "must be positive (% of the crop)")
 
 
 @dataclass

@@ -5,7 +5,8 @@ Files: ``garment.obj`` (+ ``.mtl`` and texture) and ``garment.glb`` in the photo
 pixels), ``mask.png`` (the garment's silhouette in the photo's pixels), ``overlay.png``,
 ``views.png`` (other angles), ``diagnostic.png`` (contacts and silhouettes), ``result.json`` (losses
 before and after refinement, silhouette IoU with the clothing mask, share inside the person mask,
-seconds per step) and what ``garmentkit export`` needs to redo it (``result.RetargetState``).
+seconds per step, and ``warnings``: what to check before trusting the fit) and what ``garmentkit export``
+needs to redo it (``result.RetargetState``).
 """
 
 import json
@@ -72,6 +73,16 @@ def masks_measures(garment: np.ndarray, clothing: np.ndarray, person: np.ndarray
             "garment_px": area}
 
 
+def fit_warnings(measures: dict, cfg: ExportConfig) -> list[str]:
+    """What to check before trusting a result (``result.json``'s ``warnings``; empty when nothing looks wrong)."""
+    contact = measures["after"]["Lc_pct"]
+    if not measures.get("refined") or contact <= cfg.doubt_contact_pct:
+        return []
+    return [f"after refinement the contact points stay {contact:.1f} % of the crop from their keypoints "
+            f"(export.doubt_contact_pct={cfg.doubt_contact_pct:g}): the detected pose is likely wrong; "
+            "check diagnostic.png, or choose the person with --person / --box, or give --mask"]
+
+
 def _write_glb(path: Path, vertices: np.ndarray, faces: np.ndarray, uvmap: UVMap | None) -> None:
     if uvmap is None:
         trimesh.Trimesh(vertices, faces, process=False).export(path, file_type="glb")
@@ -104,7 +115,8 @@ def export(state: RetargetState, bundle: GarmentBundle, cfg: ExportConfig, loss_
                "measures": {**state.measures, "silhouette": masks_measures(garment, clothing, person),
                             "silhouette_feed_forward": masks_measures(feed_forward, clothing, person)},
                "camera": camera.as_json(),
-               "texture": str(uvmap.texture) if uvmap is not None and uvmap.texture is not None else None}
+               "texture": str(uvmap.texture) if uvmap is not None and uvmap.texture is not None else None,
+               "warnings": fit_warnings(state.measures, cfg)}
 
     def build(staging: Path) -> None:
         state.save(staging)
