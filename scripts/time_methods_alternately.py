@@ -16,7 +16,7 @@ from pathlib import Path
 from garmentkit.benchmark.methods import Methods
 from garmentkit.benchmark.stage import benchmark_root
 from garmentkit.benchmark.sources import SyntheticSource
-from garmentkit.components import build_frontend, load_garment, sample_generator
+from garmentkit.components import build_frontend, sample_generator
 from garmentkit.config import load_config
 from garmentkit.errors import InputError
 from garmentkit.photo import require_clothing
@@ -32,7 +32,7 @@ def main() -> None:
     args = parser.parse_intermixed_args()
     cfg = load_config([f"garment={args.garment}", f"benchmark.methods=[{args.b},{args.a}]", *args.overrides])
     generator = sample_generator(cfg)
-    source = SyntheticSource(cfg, generator, benchmark_root(cfg, load_garment(args.garment)))
+    source = SyntheticSource(cfg, generator, benchmark_root(cfg, generator.bundle))
     source.photos.build(generator)
     methods, frontend = Methods(cfg, generator, progress=False), build_frontend(cfg)
     if methods.unavailable:
@@ -47,6 +47,8 @@ def main() -> None:
             continue
         for method in (args.a, args.b):
             seconds[method].append(methods.run([method], image, detection)[method].seconds)
+    if not seconds[args.a]:
+        raise SystemExit(f"error: no person detected on the first {args.photos} photos of the {args.garment} set")
     a, b = (statistics.mean(seconds[m]) for m in (args.a, args.b))
     print(f"{args.garment}: {len(seconds[args.a])} photos; {args.b} {b:.2f} s, {args.a} {a:.2f} s per image: {b / a:.1f}x")
 
