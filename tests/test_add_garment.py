@@ -19,6 +19,7 @@ from garmentkit.errors import BundleError, InputError
 from garmentkit.garment.align import UP_AXES
 from garmentkit.garment.bundle import load_bundle
 from garmentkit.garment.fabric import fabric_texture
+from garmentkit.garment import obj_input
 from garmentkit.garment.hems import boundary_vertex_sets
 from garmentkit.garment.obj_input import components, read_obj
 from garmentkit.garment.obj_material import material_texture
@@ -379,13 +380,32 @@ def test_malformed_obj_is_refused(cli, home, tmp_path, content, message):
     assert isinstance(result.exception, InputError) and message in str(result.exception), repr(result.exception)
 
 
-def test_two_million_faces_are_refused_quickly(cli, home, tmp_path):
+class _Spy:
+    """Stands in for one of ``obj_input``'s parsers and records its name in ``used`` when touched."""
+
+    def __init__(self, name: str, real, used: list[str]) -> None:
+        self.name, self.real, self.used = name, real, used
+
+    def __getattr__(self, attribute):  # a regular expression's findall, finditer, sub
+        self.used.append(self.name)
+        return getattr(self.real, attribute)
+
+    def __call__(self, *args, **kwargs):
+        self.used.append(self.name)
+        return self.real(*args, **kwargs)
+
+
+def test_two_million_faces_are_refused_before_any_is_parsed(cli, home, tmp_path, monkeypatch):
+    """The face count is taken from the raw bytes: a huge file is refused without parsing a vertex
+    or a face (what makes it quick; how quick is a benchmark's business, not a test's)."""
     path = tmp_path / "huge.obj"
     path.write_bytes(b"v 0 0 0\nv 1 0 0\nv 0 1 0\n" + b"f 1 2 3\n" * 2_000_000)
-    start = time.perf_counter()
+    used: list[str] = []
+    for name in ("_VERTEX", "_FACE", "_corner_indices", "_fan"):
+        monkeypatch.setattr(obj_input, name, _Spy(name, getattr(obj_input, name), used))
     result = cli("add-garment", path)
     assert isinstance(result.exception, InputError) and "2000000 faces" in str(result.exception)
-    assert time.perf_counter() - start < 5.0
+    assert used == []
 
 
 @pytest.mark.slow

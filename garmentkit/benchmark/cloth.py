@@ -11,6 +11,8 @@ what the physics adds.
 Measured on the 2-core CPU (T-shirt, 5,038 vertices, 1 simulated second, 2 substeps): about 5 s per
 garment after Warp's one-off kernel compile (about 30 s the first time, cached in ~/.cache/warp).
 Warp runs CPU kernels on one thread.
+
+Newton and Warp come with the ``benchmark`` extra and are imported only when a drape is simulated.
 """
 
 import contextlib
@@ -19,10 +21,13 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import warp as wp
 
 from garmentkit.benchmark.config import ClothConfig
+from garmentkit.errors import GarmentkitError
 from garmentkit.geometry import MeshQuery
+
+#: What a user without the extra is told (as one line) when physics truth is to be made.
+MISSING_EXTRA = "the physics benchmark needs the 'benchmark' extra: pip install 'garmentkit[benchmark]'"
 
 
 @dataclass
@@ -37,9 +42,21 @@ class Drape:
     info: dict = field(default_factory=dict)
 
 
-wp.config.log_level = wp.LOG_ERROR  # no "module loaded" lines, no "no CUDA driver" warning on CPU machines
 #: The benchmark's cloth runs on the CPU everywhere, so its ground truth is the same on every machine.
 DEVICE = "cpu"
+
+
+def _physics():
+    """``warp``, ``newton`` and Newton's Style3D solver module, imported on first use; a
+    ``GarmentkitError`` naming the ``benchmark`` extra if either package is missing."""
+    try:
+        import warp as wp
+        import newton
+        from newton.solvers import SolverStyle3D, style3d
+    except ImportError as exc:
+        raise GarmentkitError(MISSING_EXTRA) from exc
+    wp.config.log_level = wp.LOG_ERROR  # no "module loaded" lines, no "no CUDA driver" warning on CPU machines
+    return wp, newton, SolverStyle3D, style3d
 
 
 def flat_panels(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -81,10 +98,8 @@ def drape(rest: np.ndarray, start: np.ndarray, faces: np.ndarray, body_vertices:
           cfg: ClothConfig) -> Drape:
     """Simulate the garment ``faces`` from ``start`` (M, 3) on the static posed body, with rest
     shape ``rest`` (the template), for ``cfg.seconds``. Raises ``ValueError`` when the simulation
-    diverges (non-finite vertices)."""
-    import newton
-    from newton.solvers import SolverStyle3D, style3d
-
+    diverges (non-finite vertices), ``GarmentkitError`` without the ``benchmark`` extra."""
+    wp, newton, SolverStyle3D, style3d = _physics()
     began = time.perf_counter()
     body_vertices, body_faces = np.asarray(body_vertices, np.float32), np.asarray(body_faces, np.int32)
     body = MeshQuery(body_vertices, body_faces)

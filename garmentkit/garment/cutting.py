@@ -11,8 +11,8 @@ would leave thin slivers are first snapped onto it.
 from collections.abc import Callable
 
 import numpy as np
+import trimesh
 from scipy import sparse
-from scipy.sparse.csgraph import connected_components
 
 #: Maps (N, 3) points to (N,) values; the zero set is the cut, positive values the side cut away.
 Field = Callable[[np.ndarray], np.ndarray]
@@ -53,18 +53,14 @@ def undirected_edges(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def face_components(faces: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """Component label of each face among the faces in ``mask`` (-1 outside), joined by shared edges."""
+    """Component label of each face among the faces in ``mask`` (-1 outside), joined by shared edges
+    (trimesh's face adjacency: an edge of exactly two faces, as every edge of the cut meshes is).
+    Labels number the components in the order of their first face."""
     ids = np.flatnonzero(mask)
-    sub = faces[ids]
-    edges = np.sort(face_edges(sub), axis=1)
-    owner = np.tile(np.arange(len(sub)), 3)
-    order = np.lexsort((edges[:, 1], edges[:, 0]))
-    edges, owner = edges[order], owner[order]
-    same = (edges[1:] == edges[:-1]).all(axis=1)
-    a, b = owner[:-1][same], owner[1:][same]
-    graph = sparse.coo_matrix((np.ones(len(a)), (a, b)), shape=(len(sub), len(sub)))
     labels = np.full(len(faces), -1, dtype=np.int64)
-    labels[ids] = connected_components(graph, directed=False)[1]
+    if len(ids):
+        adjacency = trimesh.graph.face_adjacency(faces[ids])
+        labels[ids] = trimesh.graph.connected_component_labels(adjacency, node_count=len(ids))
     return labels
 
 
@@ -159,25 +155,27 @@ def cut_away(vertices: np.ndarray, faces: np.ndarray, field: Field, seed: np.nda
 
 
 def compact(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Drop unreferenced vertices and keep the largest edge-connected piece."""
+    """Keep the largest edge-connected piece (the first of equal ones) and drop the vertices it does
+    not use; vertices and faces keep their order."""
     labels = face_components(faces, np.ones(len(faces), bool))
-    faces = faces[labels == np.bincount(labels).argmax()]
-    used, inverse = np.unique(faces, return_inverse=True)
-    return vertices[used], inverse.reshape(faces.shape)
+    mesh = trimesh.Trimesh(vertices, faces[labels == np.bincount(labels).argmax()], process=False)
+    mesh.remove_unreferenced_vertices()
+    return np.array(mesh.vertices, np.float64), np.array(mesh.faces, np.int64)
 
 
 def boundary_loops(faces: np.ndarray) -> list[np.ndarray]:
-    """Open boundaries as vertex loops, each ordered the way its edges run in the faces."""
-    half = {(int(a), int(b)) for a, b in face_edges(faces)}
-    following = {a: b for a, b in half if (b, a) not in half}
+    """Open boundaries as vertex loops, each ordered the way its edges run in the faces and starting
+    at its lowest vertex, the loops in the order of those (boundary edges: used by one face).
+    trimesh's depth-first traversal walks each loop from its lowest vertex; one whose first step
+    runs against its face edge is turned round."""
+    edges = face_edges(faces)
+    boundary = edges[trimesh.grouping.group_rows(np.sort(edges, axis=1), require_count=1)]
+    forward = set(map(tuple, boundary.tolist()))
     loops = []
-    while following:
-        start = min(following)
-        loop, current = [start], following.pop(start)
-        while current != start:
-            loop.append(current)
-            current = following.pop(current)
-        loops.append(np.array(loop, dtype=np.int64))
+    for loop in trimesh.graph.traversals(boundary, mode="dfs"):
+        if (int(loop[0]), int(loop[1])) not in forward:
+            loop = np.concatenate([loop[:1], loop[:0:-1]])
+        loops.append(loop.astype(np.int64))
     return loops
 
 
@@ -193,7 +191,10 @@ def connected_side(vertices: np.ndarray, faces: np.ndarray, field: Field, seed: 
 
 def smooth(vertices: np.ndarray, faces: np.ndarray, iterations: int, lamb: float = 0.5, mu: float = -0.53) -> np.ndarray:
     """Taubin smoothing (little shrinkage); boundary vertices move only along their boundary, so a
-    boundary lying in a plane stays in it."""
+    boundary lying in a plane stays in it. ``trimesh.smoothing.filter_taubin`` runs the passes (one
+    shrink and one inflate pass per iteration) over this module's own umbrella operator: trimesh's
+    ``laplacian_calculation`` has a boundary vertex average over its interior neighbours and one of
+    its two boundary neighbours, which pulls hems off their planes and along the loop."""
     unique, count = undirected_edges(faces)
     on_boundary = np.zeros(len(vertices), bool)
     on_boundary[unique[count == 1].ravel()] = True
@@ -202,8 +203,6 @@ def smooth(vertices: np.ndarray, faces: np.ndarray, iterations: int, lamb: float
     a, b = directed[use, 0], directed[use, 1]
     weights = sparse.coo_matrix((np.ones(len(a)), (a, b)), shape=(len(vertices),) * 2).tocsr()
     weights = sparse.diags(1.0 / np.maximum(np.asarray(weights.sum(axis=1)).ravel(), 1)) @ weights
-    out = np.asarray(vertices, np.float64).copy()
-    for _ in range(iterations):
-        out += lamb * (weights @ out - out)
-        out += mu * (weights @ out - out)
-    return out
+    mesh = trimesh.Trimesh(np.asarray(vertices, np.float64), faces, process=False)
+    trimesh.smoothing.filter_taubin(mesh, lamb=lamb, nu=-mu, iterations=2 * iterations, laplacian_operator=weights)
+    return np.array(mesh.vertices, np.float64)

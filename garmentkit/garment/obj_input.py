@@ -5,6 +5,11 @@ and materials are ignored (``obj_material`` finds the texture), and vertices tha
 are welded (exporters split them at UV seams; UVs stay per face corner, so welding loses none).
 Quads and n-gons are fan-triangulated, their UV corners alike. The face count is checked before any
 face is parsed, so a huge file is refused in about the time it takes to read it.
+
+A reader of its own rather than ``trimesh.load`` because the guard needs it: ``f`` lines are counted
+in the raw bytes, and the triangles n-gons fan into from their corner counts, before any triangle
+array exists (trimesh.load builds them all first: 4.4 s and 450 MB for 2 million faces, against 0.04 s
+to count them on the 2-core CPU), and a bad index or number is named in one line (trimesh: IndexError).
 """
 
 import re
