@@ -19,26 +19,41 @@ from garmentkit.model.losses import boundary_points
 EDGE_MARGIN_PX = 2
 
 
+def has_clothing(result: DetectionResult) -> bool:
+    """Whether the front end found clothing on the person (a non-empty clothing mask in the crop):
+    without it ``L_d`` has no target and a fit can only use the contacts ``L_c``."""
+    return bool(result.clothing_crop.any())
+
+
 def require_clothing(result: DetectionResult) -> None:
-    """``InputError`` when the front end found the person but no clothing on them (nothing to fit)."""
-    if not result.clothing_crop.any():
+    """``InputError`` when the front end found the person but no clothing on them (nothing for ``L_d``)."""
+    if not has_clothing(result):
         raise InputError("no clothing found on the person")
 
 
-def photo_arrays(result: DetectionResult, resolution: int) -> dict[str, np.ndarray]:
+def photo_arrays(result: DetectionResult, resolution: int, allow_no_clothing: bool = False) -> dict[str, np.ndarray]:
     """``inputs`` (C, R, R) float32, ``keypoints_uv`` (K, 2) and ``visibility`` (K,) in normalised
-    crop coordinates, ``boundary`` (P, 2) and ``boundary_valid`` (P,); ``InputError`` when the
-    front end found no clothing on the person."""
+    crop coordinates, ``boundary`` (P, 2) and ``boundary_valid`` (P,).
+
+    Without clothing on the person (``has_clothing`` false) this is an ``InputError`` (training on
+    real photos skips such a photo), unless ``allow_no_clothing``: then the boundary is all invalid
+    and the arrays also hold ``has_clothing`` () bool, which ``PhotoTargets`` passes on so that
+    ``L_d`` gets weight 0 for the photo and the fit uses the contacts alone (``retarget``)."""
     body = result.body2d
-    require_clothing(result)
+    clothing = has_clothing(result)
+    if not allow_no_clothing:
+        require_clothing(result)
     boundary, valid = photo_boundary(result, result.clothing_crop, BOUNDARY_POINTS)
-    return {
+    arrays = {
         "inputs": body2d.encode(body, resolution),
         "keypoints_uv": from_pixels(torch.from_numpy(body.keypoints.astype(np.float32)), body.size).numpy(),
         "visibility": body.visibility.astype(np.float32),
         "boundary": boundary,
         "boundary_valid": valid,
     }
+    if allow_no_clothing:
+        arrays["has_clothing"] = np.array(clothing)
+    return arrays
 
 
 def in_photo(result: DetectionResult, size: int, margin: float = 0.0) -> np.ndarray:

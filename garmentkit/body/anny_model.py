@@ -3,11 +3,15 @@
 anny is built with ``topology="anny-full"`` so MakeHuman's helper geometry (the ``helper-tights``
 bodysuit and ``helper-skirt`` tube) is shaped and posed with the body; the built-in garments are cut
 from it. The body surface is the ``body`` group (the first ``BODY_VERTEX_COUNT`` vertices).
-The model data is cached under ``garmentkit.paths.cache_dir() / "anny"`` (first build about a
-minute and about 900 MB, later builds a few seconds).
+The model data is cached under ``garmentkit.paths.cache_dir() / "anny"`` (or ``ANNY_CACHE_DIR``;
+first build about a minute and about 900 MB, later builds a few seconds); ``watch_cache_build``
+reports that first build's progress (``garmentkit warmup`` shows it).
 """
 
 import os
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -24,6 +28,16 @@ BODY_VERTEX_COUNT = 13380
 CANONICAL_PHENOTYPE = {"gender": 0.5, "age": 0.8, "muscle": 0.5, "weight": 0.5, "height": 0.5, "proportions": 0.5}
 
 
+#: Blend-shape target files (``.target.gz``) anny reads when it builds its model data for the first
+#: time, by anny version (counted for the pinned one); for another version the count has no total.
+BUILD_TARGET_FILES = {"0.6.2": 1136}
+
+
+def anny_cache_dir() -> Path:
+    """Where anny caches its built model data: ``ANNY_CACHE_DIR``, else ``cache_dir() / "anny"``."""
+    return Path(os.environ.get("ANNY_CACHE_DIR", str(cache_dir() / "anny")))
+
+
 def _import_anny():
     os.environ.setdefault("ANNY_CACHE_DIR", str(cache_dir() / "anny"))
     import anny
@@ -31,6 +45,38 @@ def _import_anny():
 
     anny.paths.set_anny_cache_path(os.environ["ANNY_CACHE_DIR"])
     return anny
+
+
+@contextmanager
+def watch_cache_build(on_build: Callable[[int | None], None], on_target: Callable[[], None]) -> Iterator[None]:
+    """Report anny's first-time cache build while an ``AnnyBodyModel`` is made inside the block:
+    ``on_build(total)`` once, when the build starts reading the blend-shape targets (``total``: how
+    many it reads, ``BUILD_TARGET_FILES``, or None for an unknown anny version), then ``on_target()``
+    after each target file read (most of the build's time, though the first few hundred files are
+    the large ones). With the cache present nothing is reported.
+
+    It wraps anny's one function that reads a target file (``anny.models.full_model.load_blend_shape``)
+    for the block's duration; the build itself is unchanged."""
+    anny = _import_anny()
+    import anny.models.full_model as full_model
+
+    read = full_model.load_blend_shape
+    started = False
+
+    def counted(*args, **kwargs):
+        nonlocal started
+        if not started:
+            started = True
+            on_build(BUILD_TARGET_FILES.get(anny.__version__))
+        shape = read(*args, **kwargs)
+        on_target()
+        return shape
+
+    full_model.load_blend_shape = counted
+    try:
+        yield
+    finally:
+        full_model.load_blend_shape = read
 
 
 class AnnyBodyModel(BodyModel):

@@ -24,17 +24,33 @@ PERCENT_OF_CROP = 50.0
 @dataclass
 class PhotoTargets:
     """A batch of photo targets in normalised crop coordinates: keypoints (B, K, 2) with their
-    scores (B, K), clothing-boundary points (B, P, 2) and which of them are real (B, P) bool."""
+    scores (B, K), clothing-boundary points (B, P, 2) and which of them are real (B, P) bool.
+    ``has_clothing`` (B,) bool: whether the front end found clothing on each photo's person
+    (``photo.has_clothing``); a photo without gets no ``L_d`` (weight 0: nothing to match the garment's
+    outline to), so its fit rests on ``L_c`` alone. ``None``: every photo has clothing (training on
+    real photos skips those without)."""
 
     keypoints_uv: torch.Tensor
     visibility: torch.Tensor
     boundary: torch.Tensor
     boundary_valid: torch.Tensor
+    has_clothing: torch.Tensor | None = None
 
     @classmethod
     def of(cls, batch: dict[str, torch.Tensor]) -> "PhotoTargets":
-        """The targets in a batch dict (``RealImages.batch``, ``photo.PhotoInput.batch``)."""
-        return cls(batch["keypoints_uv"], batch["visibility"], batch["boundary"], batch["boundary_valid"])
+        """The targets in a batch dict (``RealImages.batch``, ``photo.as_batch(photo_arrays(...))``)."""
+        return cls(batch["keypoints_uv"], batch["visibility"], batch["boundary"], batch["boundary_valid"],
+                   batch.get("has_clothing"))
+
+    @property
+    def any_clothing(self) -> bool:
+        """Whether ``L_d`` has a target in at least one photo of the batch."""
+        return self.has_clothing is None or bool(self.has_clothing.any())
+
+    def silhouette_valid(self) -> torch.Tensor:
+        """(B, P) bool: the boundary points ``L_d`` counts (none in a photo without clothing)."""
+        valid = self.boundary_valid.bool()
+        return valid if self.has_clothing is None else valid & self.has_clothing.bool()[:, None]
 
 
 class PhotoLosses:
@@ -56,14 +72,19 @@ class PhotoLosses:
                             min_weight=self.cfg.contact_min_weight, visibility_threshold=self.cfg.visibility_threshold)
 
     def silhouette(self, delta: torch.Tensor, camera: torch.Tensor, targets: PhotoTargets) -> dict[str, torch.Tensor]:
-        """``silhouette_loss`` between the predicted garments' contour and hems and the clothing boundary."""
+        """``silhouette_loss`` between the predicted garments' contour and hems and the clothing
+        boundary; a photo without clothing (``PhotoTargets.has_clothing``) adds no pairs (0 if no
+        photo of the batch has clothing)."""
         vertices = self.template + delta
         uv = project(vertices, Camera.from_vector(camera))
         contour = contour_vertices(vertices, self.faces, self.incidence, camera, self.hem)
-        return silhouette_loss(uv, contour, targets.boundary, targets.boundary_valid, threshold=self.cfg.silhouette_threshold)
+        if targets.has_clothing is not None:
+            contour = contour & targets.has_clothing.bool()[:, None]
+        return silhouette_loss(uv, contour, targets.boundary, targets.silhouette_valid(), threshold=self.cfg.silhouette_threshold)
 
     @torch.no_grad()
     def percent(self, delta: torch.Tensor, camera: torch.Tensor, targets: PhotoTargets) -> dict[str, float]:
-        """``Lc_pct`` and ``Ld_pct``: both losses in % of the crop side, as reports give them."""
+        """``Lc_pct`` and ``Ld_pct``: both losses in % of the crop side, as reports give them
+        (``Ld_pct`` is 0 for a photo without clothing: not measured, see ``PhotoTargets.has_clothing``)."""
         return {"Lc_pct": PERCENT_OF_CROP * float(self.contact(delta, camera, targets)["loss"]),
                 "Ld_pct": PERCENT_OF_CROP * float(self.silhouette(delta, camera, targets)["loss"])}

@@ -73,14 +73,29 @@ def masks_measures(garment: np.ndarray, clothing: np.ndarray, person: np.ndarray
             "garment_px": area}
 
 
-def fit_warnings(measures: dict, cfg: ExportConfig) -> list[str]:
-    """What to check before trusting a result (``result.json``'s ``warnings``; empty when nothing looks wrong)."""
+#: The warning of a photo whose person the front end found no clothing on (``photo.has_clothing``).
+NO_CLOTHING_WARNING = ("no clothing found on the person (the clothing mask is empty): the garment was fitted "
+                       "with the contact points alone (L_c; no silhouette term L_d, so its outline is not matched "
+                       "to the photo and L_d and the silhouette IoU measure nothing); check overlay.png, or give --mask")
+
+
+def clothing_found(state: RetargetState) -> bool:
+    """Whether the fit had clothing to match (L_d): the detection's clothing in the network crop
+    (``photo.has_clothing``, kept in the measures), else any clothing in the saved mask."""
+    areas = state.measures.get("detection", {}).get("mask_areas", {})
+    return int(areas.get("crop_clothing_px", int(state.clothing_mask.any()))) > 0
+
+
+def fit_warnings(measures: dict, cfg: ExportConfig, clothing: bool = True) -> list[str]:
+    """What to check before trusting a result (``result.json``'s ``warnings``; empty when nothing
+    looks wrong); ``clothing``: whether the front end found clothing on the person (``clothing_found``)."""
+    warnings = [] if clothing else [NO_CLOTHING_WARNING]
     contact = measures["after"]["Lc_pct"]
-    if not measures.get("refined") or contact <= cfg.doubt_contact_pct:
-        return []
-    return [f"after refinement the contact points stay {contact:.1f} % of the crop from their keypoints "
-            f"(export.doubt_contact_pct={cfg.doubt_contact_pct:g}): the detected pose is likely wrong; "
-            "check diagnostic.png, or choose the person with --person / --box, or give --mask"]
+    if measures.get("refined") and contact > cfg.doubt_contact_pct:
+        warnings.append(f"after refinement the contact points stay {contact:.1f} % of the crop from their keypoints "
+                        f"(export.doubt_contact_pct={cfg.doubt_contact_pct:g}): the detected pose is likely wrong; "
+                        "check diagnostic.png, or choose the person with --person / --box, or give --mask")
+    return warnings
 
 
 def _write_glb(path: Path, vertices: np.ndarray, faces: np.ndarray, uvmap: UVMap | None) -> None:
@@ -116,7 +131,7 @@ def export(state: RetargetState, bundle: GarmentBundle, cfg: ExportConfig, loss_
                             "silhouette_feed_forward": masks_measures(feed_forward, clothing, person)},
                "camera": camera.as_json(),
                "texture": str(uvmap.texture) if uvmap is not None and uvmap.texture is not None else None,
-               "warnings": fit_warnings(state.measures, cfg)}
+               "warnings": fit_warnings(state.measures, cfg, clothing_found(state))}
 
     def build(staging: Path) -> None:
         state.save(staging)

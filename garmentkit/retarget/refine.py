@@ -11,7 +11,7 @@ import copy
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import torch
@@ -79,7 +79,9 @@ class PhotoFit:
 
 @dataclass(frozen=True)
 class PhaseWeights:
-    """The weights of one phase's objective: L_c, L_d and the containment in the person mask."""
+    """The weights of one phase's objective: L_c, L_d and the containment in the person mask. A photo
+    without clothing (``PhotoTargets.has_clothing`` false) fits with ``silhouette`` 0 in every phase:
+    L_c, the person-mask containment and the plausibility terms alone (``Refiner._weights``)."""
 
     contact: float
     silhouette: float
@@ -194,7 +196,13 @@ class Refiner:
         uv = project(self.losses.template + delta, Camera.from_vector(camera))
         return F.grid_sample(outside[:, None], uv[:, :, None], mode="bilinear", padding_mode="border", align_corners=False)
 
+    @staticmethod
+    def _weights(weights: PhaseWeights, fit: PhotoFit) -> PhaseWeights:
+        """The phase's weights for this photo: no L_d where the front end found no clothing."""
+        return weights if fit.targets.any_clothing else replace(weights, silhouette=0.0)
+
     def _objective(self, heads: Heads, fit: PhotoFit, weights: PhaseWeights) -> torch.Tensor:
+        weights = self._weights(weights, fit)
         delta, camera = heads(fit.features)
         loss = weights.contact * self.losses.contact(delta, camera, fit.targets)["loss"]
         if weights.containment and fit.outside is not None:

@@ -10,6 +10,7 @@ frame without a person is skipped and the next found frame starts cold. One fold
   in the template's vertex order, so frames compare vertex to vertex (NNNNN = overlay frame);
 - ``cameras.json``: each frame's ``PhotoCamera.as_json()`` (null where skipped);
 - ``video.json``: per-frame timings and L_c / L_d before and after refinement, the skipped frames,
+  ``warnings`` (per frame and for the clip: frames without clothing found, fitted with L_c alone),
   frames per second, and the temporal stability (paper Eq. 9, ``metrics.temporal_stability``) of
   the canonical garment M = template + ΔM (the paper's measure) and of the exported camera-frame meshes.
 """
@@ -32,7 +33,8 @@ from garmentkit.errors import GarmentkitError, InputError
 from garmentkit.metrics import temporal_stability
 from garmentkit.retarget.config import VideoConfig
 from garmentkit.retarget.drawing import overlay, render_in_photo
-from garmentkit.retarget.export import check_output_folder
+from garmentkit.photo import has_clothing
+from garmentkit.retarget.export import NO_CLOTHING_WARNING, check_output_folder
 from garmentkit.retarget.retargeter import Retargeted, Retargeter
 
 VIDEO_SUFFIXES = frozenset({".mp4", ".avi", ".mov", ".mkv", ".webm"})
@@ -184,10 +186,24 @@ def _draw(result: Retargeted, options: VideoOptions, size: tuple[int, int]) -> n
 def _record(frame: int, clip_frame: int, result: Retargeted | str, warm: bool, seconds: dict[str, float]) -> dict:
     if isinstance(result, str):
         return {"frame": frame, "clip_frame": clip_frame, "skipped": result, "seconds": seconds}
+    # a frame without clothing found is fitted like a photo without: L_c alone, with the warning
+    clothing = has_clothing(result.detection)
     return {"frame": frame, "clip_frame": clip_frame, "skipped": None, "mesh": f"{FRAMES_DIR}/{frame:05d}.obj",
             "warm_start": warm, "detection_pass": result.detection.detection_pass,
             "seconds": {**result.seconds, **seconds}, "before": result.before,
-            "after": result.after, "iterations": result.iterations}
+            "after": result.after, "iterations": result.iterations, "clothing_found": clothing,
+            "warnings": [] if clothing else [NO_CLOTHING_WARNING]}
+
+
+def clip_warnings(records: list[dict]) -> list[str]:
+    """The clip's warnings (``video.json``): the retargeted frames without clothing found."""
+    bare = [r["frame"] for r in records if r["skipped"] is None and not r["clothing_found"]]
+    if not bare:
+        return []
+    shown = ", ".join(map(str, bare[:10])) + (", ..." if len(bare) > 10 else "")
+    return [f"{len(bare)} of the {sum(r['skipped'] is None for r in records)} retargeted frames (frames {shown}) had no "
+            "clothing found on the person: fitted with the contact points alone (L_c; no silhouette term L_d, their "
+            "L_d counts as 0 in mean_losses); check overlay.mp4 there"]
 
 
 def _keep(track: Track, frame: int, result: Retargeted, staging: Path) -> None:
@@ -270,6 +286,7 @@ def _summary(retargeter: Retargeter, clip: Clip, cfg: VideoConfig, options: Vide
                         "note": "before: at the start of each frame's refinement, i.e. the previous frame's refined heads "
                                 "when warm-started (CRNet's own heads on the first frame and after a skip)"},
         "temporal_stability": _stability_summary(track),
+        "warnings": clip_warnings(records),
         "per_frame": records,
     }
 
