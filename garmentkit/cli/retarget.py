@@ -140,6 +140,8 @@ def _echo_video_summary(summary: dict, loaded: float) -> None:
                f"L_d {b['Ld_pct']:.2f} % -> {a['Ld_pct']:.2f} % (means over frames)")
     typer.echo(f"stability    {_stability(stability['canonical'])} on the 3D garment (paper Eq. 9; 1 = smooth, paper 1.37 refined); "
                f"{_stability(stability['camera'])} on the exported camera-frame meshes")
+    for warning in s.get("warnings", []):
+        typer.echo(f"warning      {warning}")
 
 
 def _stability(entry: dict) -> str:

@@ -111,7 +111,10 @@ class Retargeter:
         seconds = {}
         start = previous.heads if previous is not None else None
         tick = time.perf_counter()
-        batch = as_batch({**photo_arrays(detection, self.resolution), "outside": outside_distance(detection)})
+        # a person without clothing found (or an empty --mask) fits with the contacts alone: the arrays'
+        # ``has_clothing`` gives L_d weight 0 (export warns, see ``export.fit_warnings``)
+        arrays = photo_arrays(detection, self.resolution, allow_no_clothing=True)
+        batch = as_batch({**arrays, "outside": outside_distance(detection)})
         delta, camera = self._feed_forward(batch)
         seconds["crnet"] = time.perf_counter() - tick
         refinement = None
