@@ -12,8 +12,6 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from garmentkit.components import build_frontend, sample_generator
-from garmentkit.config import load_config
 from garmentkit.errors import InputError
 from garmentkit.frontend.image_io import load_image
 
@@ -26,7 +24,9 @@ def _images(paths: list[Path], size: int) -> list[tuple[str, np.ndarray]]:
     if paths:
         images = [(p.name, load_image(p)) for p in paths]
     else:
-        from garmentkit.frontend.bridge import render_photo
+        from garmentkit.components import sample_generator
+        from garmentkit.config import load_config
+        from garmentkit.seam.photos import render_photo
 
         rng, generator = np.random.default_rng(0), sample_generator(load_config(["garment=tshirt"]))
         images = [(f"render-{i}", render_photo(generator, rng).image) for i in range(8)]
@@ -45,6 +45,9 @@ def main() -> None:
     parser.add_argument("--size", type=int, default=512)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
+    from garmentkit.components import build_frontend  # after parsing: --help does not import torch
+    from garmentkit.config import load_config
+
     frontend = build_frontend(load_config([]))
     images = _images(args.images, args.size)
     frontend.run(images[0][1], ["upper_clothes"])  # warm-up

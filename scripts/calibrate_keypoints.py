@@ -1,5 +1,5 @@
 """Calibrate the synthetic keypoints to the detector: render posed bodies wearing a garment, run the
-front end, fit affine keypoint weights (``garmentkit.frontend.calibration``) and write them to
+front end, fit affine keypoint weights (``garmentkit.seam.calibration``) and write them to
 ``garmentkit/keypoint_calibration.py``, which ``body2d.body_keypoints_3d`` applies.
 
     .venv/bin/python scripts/calibrate_keypoints.py [--photos 300] [--seed 0] [--garment tshirt] [--cache F.npz]
@@ -15,31 +15,25 @@ import pprint
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
-from garmentkit.components import build_frontend, load_body_model, sample_generator
 from garmentkit.body2d import KEYPOINT_NAMES
-from garmentkit.config import load_config
-from garmentkit.errors import InputError
-from garmentkit.frontend.bridge import compare, render_photo
-from garmentkit.frontend.calibration import fit_calibration
+from garmentkit.seam.calibration import fit_calibration
 
 TARGET = Path(__file__).resolve().parents[1] / "garmentkit" / "keypoint_calibration.py"
 ZOOM = (0.4, 1.2)  # from small people to cut-off ones
 
 
 def _collect(count: int, seed: int, garment: str) -> dict[str, np.ndarray]:
+    from garmentkit.components import build_frontend, sample_generator
+    from garmentkit.config import load_config
+    from garmentkit.seam.detections import DetectedRenders
+    from garmentkit.seam.measure import compare
+
     cfg = load_config([f"garment={garment}", "synth.camera.upper_body_share=0"])  # the synth stage's own distributions, full-body photos
     generator, frontend = sample_generator(cfg), build_frontend(cfg)
     index = [list(generator.body.keypoint_names).index(n) for n in KEYPOINT_NAMES]
-    rng = np.random.default_rng(seed)
     rows = {"detected": [], "visibility": [], "projected": [], "height": [], "flipped": []}
-    for _ in tqdm(range(count), desc="render + detect", unit="photo", mininterval=5):
-        photo = render_photo(generator, rng, zoom=ZOOM)
-        try:
-            result = frontend.run(photo.image, generator.bundle.spec.segmentation_classes)
-        except InputError:
-            continue
+    for photo, result in DetectedRenders(generator, frontend, count, seed, progress="render + detect", zoom=ZOOM):
         check = compare(result, photo, photo.keypoints[index])
         for key, value in (("detected", result.keypoints), ("visibility", result.visibility), ("projected", photo.keypoints),
                            ("height", check.box_height), ("flipped", check.flipped)):
@@ -67,6 +61,8 @@ def main() -> None:
     parser.add_argument("--garment", default="tshirt")
     parser.add_argument("--cache", type=Path, help="npz of the detections: written, or read if it exists")
     args = parser.parse_args()
+    from garmentkit.components import load_body_model  # after parsing: --help does not import torch
+
     names = list(load_body_model().keypoint_names)
     if args.cache is not None and args.cache.is_file():
         with np.load(args.cache) as cached:

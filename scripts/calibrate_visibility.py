@@ -2,7 +2,7 @@
 
 Usage: ``.venv/bin/python scripts/calibrate_visibility.py [--photos 60] [overrides]``
 
-Renders synthetic samples as photos (``frontend.bridge.render_photo``, the sample's own framing,
+Renders synthetic samples as photos (``seam.photos.render_photo``, the sample's own framing,
 all views; upper-body samples end at their cut, so keypoints below it are truly out of the photo),
 runs the real front end on each, and prints, for several score thresholds, how often the detector's
 seen/not-seen agrees with the synthetic rule (a keypoint is seen when it is in the photo), over all
@@ -14,10 +14,6 @@ import argparse
 import numpy as np
 
 from garmentkit import body2d
-from garmentkit.components import build_frontend, sample_generator
-from garmentkit.config import load_config
-from garmentkit.errors import InputError
-from garmentkit.frontend.bridge import render_photo
 
 THRESHOLDS = (0.1, 0.3, 0.5, 0.7, 0.9)
 
@@ -28,16 +24,14 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=11)
     parser.add_argument("overrides", nargs="*", help="config overrides, key=value")
     args = parser.parse_args()
+    from garmentkit.components import build_frontend, sample_generator  # after parsing: --help does not import torch
+    from garmentkit.config import load_config
+    from garmentkit.seam.detections import DetectedRenders
+
     cfg = load_config(["garment=tshirt", *args.overrides])
     generator, frontend = sample_generator(cfg), build_frontend(cfg)
-    rng = np.random.default_rng(args.seed)
     in_photo, scores = [], []
-    for _ in range(args.photos):
-        photo = render_photo(generator, rng, zoom=(1.0, 1.0), shift=0.0)
-        try:
-            result = frontend.run(photo.image, generator.bundle.spec.segmentation_classes)
-        except InputError:
-            continue
+    for photo, result in DetectedRenders(generator, frontend, args.photos, args.seed, zoom=(1.0, 1.0), shift=0.0):
         in_photo.append(photo.sample.arrays["visibility"] > 0.5)
         scores.append(result.visibility)
     in_photo, scores = np.array(in_photo), np.array(scores)

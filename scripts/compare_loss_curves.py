@@ -9,11 +9,7 @@ import argparse
 import json
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import numpy as np
 
 
 def curve(folder: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -38,6 +34,11 @@ def main() -> None:
     print(f"{len(common)} common logged steps; correlation of the smoothed log curves {np.corrcoef(np.log(a), np.log(b))[0, 1]:.3f}; "
           f"mean ratio b/a {np.mean(b / a):.3f}; first/last smoothed a {a[0]:.2f}/{a[-1]:.2f}, b {b[0]:.2f}/{b[-1]:.2f}")
     if args.png:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
         plt.figure(figsize=(6, 3.5))
         plt.semilogy(sa, la, alpha=0.25, color="C0")
         plt.semilogy(sb, lb, alpha=0.25, color="C1")

@@ -13,10 +13,10 @@ import dataclasses
 
 from omegaconf import OmegaConf
 
-from bridge_args import bridge_parser
 from garmentkit.components import build_frontend, sample_generator
 from garmentkit.config import load_config
-from garmentkit.frontend.bridge import measure
+from garmentkit.seam.measure import measure
+from garmentkit.seam.options import bridge_parser
 
 #: Camera zoom relative to the network crop's framing (the person fills about 87 % of it at 1).
 FRAMINGS = {"tiny (zoom 0.15-0.25)": {"zoom": (0.15, 0.25), "shift": 0.35},

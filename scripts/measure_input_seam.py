@@ -1,6 +1,6 @@
-"""The seam of the 2D input: synthetic samples rendered as photos (``frontend.bridge.render_photo``,
+"""The seam of the 2D input: synthetic samples rendered as photos (``seam.photos.render_photo``,
 the sample's own framing; upper-body samples end at their cut), run through the real front end and
-encoded, against the sample's own encoded input (``frontend.seam.compare_inputs``). The front end's
+encoded, against the sample's own encoded input (``seam.inputs.compare_inputs``). The front end's
 keypoints and person mask are taken into the sample's crop (the photo is that crop at 512 px), so
 the crop jitter of the synthetic camera does not count, only what the detector sees.
 
@@ -11,10 +11,6 @@ import argparse
 
 import numpy as np
 
-from garmentkit.components import build_frontend, sample_generator
-from garmentkit.config import load_config
-from garmentkit.frontend.seam import measure_seam
-
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -22,6 +18,10 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=5)
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args()
+    from garmentkit.components import build_frontend, sample_generator  # after parsing: --help does not import torch
+    from garmentkit.config import load_config
+    from garmentkit.seam.inputs import measure_seam
+
     cfg = load_config(["garment=tshirt", *args.overrides])
     found = measure_seam(sample_generator(cfg), build_frontend(cfg), args.photos, args.seed)
     agrees = np.stack([f.limb_agrees for f in found])

@@ -4,7 +4,7 @@ way the front end frames a photo that ends at the same cut?
     .venv/bin/python scripts/measure_upper_body.py [--photos 40] [--seed 2000] [--garment tshirt] [--yaw 45] [--jitter]
 
 Each photo is a synthetic sample (``synth.camera.upper_body_share=1``) rendered by
-``frontend.bridge.render_photo`` with the sample's own camera (zoom 1, no shift: the photo is the
+``seam.photos.render_photo`` with the sample's own camera (zoom 1, no shift: the photo is the
 sample's crop at 512 px), then cut at the sample's cut row (``Sample.cut``): the photo ends there, as
 a real waist-up photo does. The real front end runs on it; printed per framing: the crop side of the
 front end over the sample's (1 = same scale), its centre offset and the person-mask box height ratio
@@ -19,13 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bridge_args import bridge_parser
 from garmentkit.body2d import KEYPOINT_NAMES, KP
-from garmentkit.components import build_frontend, sample_generator
-from garmentkit.config import load_config
-from garmentkit.errors import InputError
-from garmentkit.frontend.bridge import render_photo
 from garmentkit.frontend.passes import SEEN
+from garmentkit.seam.options import bridge_parser
 
 PHOTO = 256 * 2  # photo side: the sample's crop at twice the network resolution
 NET = 256  # network crop, pixels
@@ -47,15 +43,9 @@ def _box(mask: np.ndarray) -> tuple[int, int, int, int]:
     return xs.min(), ys.min(), xs.max() + 1, ys.max() + 1
 
 
-def agreement(frontend, generator, rng: np.random.Generator) -> Agreement | None:
-    """Render one sample of ``generator`` as a photo cut at its cut (if any) and compare the front
-    end's framing with the sample's; None if the front end finds nobody."""
-    photo = render_photo(generator, rng, size=PHOTO, zoom=(1.0, 1.0), shift=0.0)  # ends at the sample's cut
-    sample, cut_row = photo.sample, len(photo.image)
-    try:
-        result = frontend.run(photo.image, generator.bundle.spec.segmentation_classes)
-    except InputError:
-        return None
+def agreement(photo, result) -> Agreement:
+    """Compare the front end's framing (``result``) of a sample's photo cut at its cut (if any) with the sample's."""
+    sample, cut_row = photo.sample, len(photo.image)  # the photo ends at the sample's cut
     a = sample.arrays
     to_net = NET / a["person_mask"].shape[0]
     side = result.crop.side / PHOTO
@@ -72,17 +62,21 @@ def agreement(frontend, generator, rng: np.random.Generator) -> Agreement | None
     return Agreement(side, float(np.linalg.norm(centre)), height, errors, flipped, below)
 
 
-def measure(frontend, generator, count: int, seed: int) -> list[Agreement | None]:
-    return [agreement(frontend, generator, np.random.default_rng([seed, i])) for i in range(count)]
+def measure(frontend, generator, count: int, seed: int) -> list[Agreement]:
+    """``Agreement`` of the photos of ``count`` samples (photo ``i`` drawn from ``default_rng([seed, i])``)
+    the front end finds a person on."""
+    from garmentkit.seam.detections import DetectedRenders
+
+    renders = DetectedRenders(generator, frontend, count, seed, seed_each=True, size=PHOTO, zoom=(1.0, 1.0), shift=0.0)
+    return [agreement(photo, result) for photo, result in renders]
 
 
-def summary(results: list[Agreement | None]) -> dict[str, float]:
-    found = [r for r in results if r is not None]
+def summary(found: list[Agreement], photos: int) -> dict[str, float]:
     kept = [r for r in found if not r.flipped]
     side = np.array([r.side_ratio for r in found])
     height = np.array([r.mask_height_ratio for r in found])
     errors = np.concatenate([r.errors for r in kept]) if kept else np.zeros(1)
-    return {"photos": len(results), "found": len(found), "flipped": len(found) - len(kept),
+    return {"photos": photos, "found": len(found), "flipped": len(found) - len(kept),
             "side_median": float(np.median(side)), "side_p10": float(np.percentile(side, 10)), "side_p90": float(np.percentile(side, 90)),
             "side_worst": float(side[np.argmax(np.abs(side - 1))]),
             "centre_median": float(np.median([r.centre_px for r in found])), "centre_p90": float(np.percentile([r.centre_px for r in found], 90)),
@@ -105,6 +99,9 @@ def main() -> None:
     parser = bridge_parser(__doc__, photos=40, seed=2000)
     parser.add_argument("--jitter", action="store_true", help="keep the synthetic framing jitter")
     args = parser.parse_args()
+    from garmentkit.components import build_frontend, sample_generator  # after parsing: --help does not import torch
+    from garmentkit.config import load_config
+
     base = [f"garment={args.garment}", f"synth.camera.yaw=[{-args.yaw},{args.yaw}]"]
     if not args.jitter:
         base += ["synth.camera.scale_jitter=0", "synth.camera.shift_jitter=0"]
@@ -113,7 +110,7 @@ def main() -> None:
           f"{'mask h: med worst':<19}{'kp px med/p90':<15}seen by the front end but below the cut")
     for name, share in (("upper body (cut photo)", 1), ("full body (reference)", 0)):
         generator = sample_generator(load_config(base + [f"synth.camera.upper_body_share={share}"]))
-        s = summary(measure(frontend, generator, args.photos, args.seed))
+        s = summary(measure(frontend, generator, args.photos, args.seed), args.photos)
         print(f"{name:<26}{s['found']:>4}/{s['photos']:<3}{s['flipped']:>4}  "
               f"{s['side_median']:.3f} [{s['side_p10']:.3f}, {s['side_p90']:.3f}] {s['side_worst']:.3f}{'':<14}"
               f"{s['centre_median']:5.1f} / {s['centre_p90']:<9.1f}{s['height_median']:.3f} {s['height_worst']:.3f}{'':<7}"

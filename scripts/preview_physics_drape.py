@@ -13,10 +13,6 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from garmentkit.benchmark.cloth import drape
-from garmentkit.benchmark.config import ClothConfig
-from garmentkit.components import sample_generator
-from garmentkit.config import load_config
 from garmentkit.render.raycast import Mesh, render
 
 BODY, SYNTH, PHYSICS = (0.78, 0.72, 0.66), (0.35, 0.55, 0.85), (0.85, 0.45, 0.3)
@@ -35,6 +31,11 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=20261216)
     parser.add_argument("--png", type=Path, default=Path("docs/physics_vs_synthesis.png"))
     args = parser.parse_args()
+    from garmentkit.benchmark.cloth import drape  # after parsing: --help does not import torch
+    from garmentkit.benchmark.config import ClothConfig
+    from garmentkit.components import sample_generator
+    from garmentkit.config import load_config
+
     generator = sample_generator(load_config([f"garment={args.garment}"]))
     bundle, body_faces = generator.bundle, generator.body.faces
     rows = []

@@ -15,9 +15,9 @@ from garmentkit.benchmark.stage import BenchmarkStage
 from garmentkit.components import build_frontend, load_garment, sample_generator
 from garmentkit.config import load_config
 from garmentkit.errors import ConfigError
-from garmentkit.frontend.bridge import render_photo
 from garmentkit.frontend.crop import CropTransform
 from garmentkit.retarget.photo_camera import PhotoCamera
+from garmentkit.seam.photos import render_photo
 
 from conftest import SHARED
 

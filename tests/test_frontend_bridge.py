@@ -8,7 +8,8 @@ from omegaconf import OmegaConf
 
 from garmentkit.components import build_frontend, sample_generator
 from garmentkit.config import load_config
-from garmentkit.frontend.bridge import measure, render_photo
+from garmentkit.seam.measure import measure
+from garmentkit.seam.photos import render_photo
 
 pytestmark = pytest.mark.slow
 FRONTAL = ["garment=tshirt", "synth.camera.yaw=[-45,45]", "synth.camera.upper_body_share=0"]  # full-body photos

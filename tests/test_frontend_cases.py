@@ -9,10 +9,10 @@ from garmentkit.components import build_frontend, sample_generator
 from garmentkit import body2d
 from garmentkit.config import load_config
 from garmentkit.errors import ConfigError, InputError
-from garmentkit.frontend.bridge import render_photo
 from garmentkit.frontend.image_io import load_image, load_mask
 from garmentkit.plugins.hookspecs import ComponentSpec, hookimpl
 from garmentkit.plugins.manager import plugin_manager
+from garmentkit.seam.photos import render_photo
 
 pytestmark = pytest.mark.slow
 CLASSES = ["upper_clothes"]

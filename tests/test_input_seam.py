@@ -10,7 +10,7 @@ import pytest
 from garmentkit import body2d
 from garmentkit.components import build_frontend, sample_generator
 from garmentkit.config import load_config
-from garmentkit.frontend.seam import compare_inputs, measure_seam
+from garmentkit.seam.inputs import compare_inputs, measure_seam
 
 pytestmark = pytest.mark.slow
 

@@ -7,9 +7,9 @@ import torch
 from garmentkit.camera import Camera
 from garmentkit.components import sample_generator
 from garmentkit.config import load_config
-from garmentkit.frontend.bridge import Look, draw_person
 from garmentkit.render.prints import PATTERNS, Print
 from garmentkit.render.raycast import Light
+from garmentkit.seam.photos import Look, draw_person
 
 TEMPLATE = np.array([[-0.3, -0.15, -0.05], [0.3, 0.15, 0.6]])  # a garment's box in the body frame
 

@@ -8,10 +8,10 @@ import pytest
 from garmentkit.body2d import KEYPOINT_NAMES, KP
 from garmentkit.components import build_frontend, load_garment
 from garmentkit.config import load_config
-from garmentkit.frontend.bridge import render_photo
 from garmentkit.frontend.crop import square_around
 from garmentkit.frontend.passes import SEEN
 from garmentkit.paths import BUILTIN_GARMENTS_DIR
+from garmentkit.seam.photos import render_photo
 from garmentkit.synth.dataset import sample_rngs
 from garmentkit.synth.sample import SampleGenerator
 

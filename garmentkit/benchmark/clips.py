@@ -24,9 +24,9 @@ from garmentkit.benchmark.methods import REFINED
 from garmentkit.benchmark.results import MethodStore
 from garmentkit.camera import Camera
 from garmentkit.errors import InputError
-from garmentkit.frontend.bridge import Look, draw_person
 from garmentkit.retarget.retargeter import Retargeter
 from garmentkit.retarget.video import Clip, stability
+from garmentkit.seam.photos import Look, draw_person
 from garmentkit.synth.sample import SampleGenerator
 
 #: Rendered clips draw from this stream of the benchmark seed (photos use streams 0, 1, ...).

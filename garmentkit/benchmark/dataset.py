@@ -2,7 +2,7 @@
 
 Photo ``i`` of a set is a pure function of ``(seed, i)``: a synthesis sample (body shape, pose,
 camera, framing from the synth samplers; never a training seed), its garment re-simulated by
-``benchmark.cloth.drape``, rendered as a photo by ``frontend.bridge.render_photo`` (skin tones,
+``benchmark.cloth.drape``, rendered as a photo by ``seam.photos.render_photo`` (skin tones,
 garment colours and prints, lighting, sensor noise, backgrounds, zoom and shift; upper-body framings included), so the real detector
 runs on it. Each photo is written atomically as ``NNNNN.png`` (the image) and ``NNNNN.npz`` (the
 truth: the drawn garment, the synthesis garment it started from, the posed body, the photo camera,
@@ -18,7 +18,7 @@ import numpy as np
 from garmentkit.atomic import write_atomic, write_png
 from garmentkit.benchmark.cloth import drape
 from garmentkit.benchmark.config import BenchmarkConfig
-from garmentkit.frontend.bridge import SyntheticPhoto, render_photo
+from garmentkit.seam.photos import SyntheticPhoto, render_photo
 from garmentkit.synth.sample import SampleGenerator
 
 #: How the set's photos and clips are drawn (part of their keys): 2 added prints, lighting and noise.

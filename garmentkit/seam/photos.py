@@ -1,6 +1,7 @@
-"""Synthetic-to-real bridge: the synthesize stage's samples rendered as 'photos' with exact ground
-truth, to measure the front end (keypoint error, clothing-mask IoU) and to calibrate the synthetic
-keypoints to the detector's convention (``scripts/calibrate_keypoints.py``).
+"""Synthetic photos: the synthesize stage's samples rendered as 'photos' with exact ground truth
+(keypoints, person and visible-garment masks, camera), for the front end to run on: to measure it
+(``seam.measure``), to calibrate the synthetic keypoints to the detector's convention
+(``scripts/calibrate_keypoints.py``) and as the benchmark's photos (``benchmark.dataset``).
 
 A photo: one ``synth.sample.SampleGenerator`` sample (body shape and pose from the synth samplers,
 the garment deformed by the synth solver, the synth camera) drawn as a skin-coloured body with
@@ -17,9 +18,7 @@ import numpy as np
 import torch
 
 from garmentkit.body.model import PART_NAMES
-from garmentkit.body2d import KEYPOINT_NAMES, KP, body_keypoints_3d
 from garmentkit.camera import Camera, project, rotation_matrix, to_pixels
-from garmentkit.errors import InputError
 from garmentkit.render.prints import Print, contrasting
 from garmentkit.render.raycast import Light, Mesh, Scene, mesh_colours, shade, weak_perspective_rays
 from garmentkit.synth.sample import Sample, SampleGenerator
@@ -154,72 +153,3 @@ def photo_keypoints(body, body_vertices: np.ndarray, camera: Camera, size: int) 
     """(K, 2) the body's keypoints (``body.keypoint_names``) in the pixels of a ``size`` photo."""
     keypoints_3d = body.keypoint_regressor @ body_vertices
     return to_pixels(project(torch.from_numpy(keypoints_3d).float()[None], camera), size)[0].numpy()
-
-
-@dataclass
-class Comparison:
-    """Front end vs ground truth on one photo (``errors`` in photo pixels, ``KEYPOINT_NAMES`` order)."""
-
-    errors: np.ndarray  # (K,) distance detected - true keypoint
-    box_height: float  # true person box height, pixels
-    crop_side: float  # side of the front end's network crop, photo pixels
-    mask_iou: float  # clothing mask vs true visible garment
-    flipped: bool  # left and right swapped (the swapped labelling fits much better)
-
-
-def compare(result, photo: SyntheticPhoto, truth: np.ndarray) -> Comparison:
-    """Compare a ``DetectionResult`` with ``photo``; ``truth`` (K, 2) are the true keypoints."""
-    errors = np.linalg.norm(result.keypoints - truth, axis=1)
-    swap = [KP[n.replace("left_", "@").replace("right_", "left_").replace("@", "right_")] for n in KEYPOINT_NAMES]
-    flipped = bool(np.linalg.norm(result.keypoints[swap] - truth, axis=1).mean() < 0.5 * errors.mean())
-    ys = np.flatnonzero(photo.person_mask.any(axis=1))
-    union = (result.clothing_mask | photo.garment_mask).sum()
-    iou = float((result.clothing_mask & photo.garment_mask).sum() / union) if union else 0.0
-    return Comparison(errors, float(ys.max() + 1 - ys.min()), float(result.crop.side), iou, flipped)
-
-
-@dataclass
-class BridgeReport:
-    """Front end vs ground truth over many photos; flipped (left/right swapped) ones counted apart.
-    Errors against the calibrated keypoints (``body2d.body_keypoints_3d``) and the plain ones."""
-
-    photos: int
-    found: int
-    flipped: int
-    error_pct: np.ndarray  # (n, K) keypoint error, % of the true person box height
-    error_px256: np.ndarray  # (n, K) keypoint error in pixels of the 256 network crop
-    plain_pct: np.ndarray  # (n, K) like error_pct, against the uncalibrated body keypoints
-    mask_iou: np.ndarray  # (n,)
-
-    def summary(self) -> dict[str, float]:
-        return {
-            "photos": self.photos, "found": self.found, "flipped": self.flipped,
-            "median_pct": float(np.median(self.error_pct)), "p90_pct": float(np.percentile(self.error_pct, 90)),
-            "median_px256": float(np.median(self.error_px256)), "p90_px256": float(np.percentile(self.error_px256, 90)),
-            "plain_median_pct": float(np.median(self.plain_pct)), "plain_p90_pct": float(np.percentile(self.plain_pct, 90)),
-            "median_iou": float(np.median(self.mask_iou)), "p10_iou": float(np.percentile(self.mask_iou, 10)),
-        }
-
-
-def measure(frontend, generator: SampleGenerator, count: int, seed: int, **render_options) -> BridgeReport:
-    """Render ``count`` photos (``render_photo`` options), run ``frontend`` on each and compare
-    with the true keypoints and the true garment mask."""
-    rng, body = np.random.default_rng(seed), generator.body
-    index = [list(body.keypoint_names).index(n) for n in KEYPOINT_NAMES]
-    found, flipped, pct, px, plain, iou = 0, 0, [], [], [], []
-    for _ in range(count):
-        photo = render_photo(generator, rng, **render_options)
-        try:
-            result = frontend.run(photo.image, generator.bundle.spec.segmentation_classes)
-        except InputError:
-            continue
-        found += 1
-        check = compare(result, photo, body_keypoints_3d(photo.keypoints, body.keypoint_names))
-        iou.append(check.mask_iou)
-        if check.flipped:
-            flipped += 1
-            continue
-        pct.append(check.errors / check.box_height * 100)
-        px.append(check.errors * 256 / check.crop_side)
-        plain.append(np.linalg.norm(result.keypoints - photo.keypoints[index], axis=1) / check.box_height * 100)
-    return BridgeReport(count, found, flipped, np.array(pct), np.array(px), np.array(plain), np.array(iou))

@@ -1,4 +1,6 @@
-"""Command-line options shared by the scripts that measure the front end on rendered samples."""
+"""Command-line options shared by the scripts that measure the front end on rendered samples
+(``scripts/measure_bridge.py``, ``scripts/measure_upper_body.py``); argparse only, so ``--help``
+answers before the scripts import anything heavy."""
 
 import argparse
 

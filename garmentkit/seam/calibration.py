@@ -1,4 +1,5 @@
-"""Fit the keypoint calibration: the body model's keypoints moved to where the detector puts them.
+"""Fit the keypoint calibration: the body model's keypoints moved to where the detector puts them
+on synthetic photos (``seam.photos``).
 
 Each calibrated keypoint is a fixed affine combination of the body's keypoints, ``W @ X`` with rows
 summing to 1: its own keypoint plus a few neighbours. Under a weak-perspective camera an affine

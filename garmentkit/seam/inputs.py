@@ -1,5 +1,6 @@
 """How close the network input of a photo is to the synthetic input of the same person: the seam
-between synthetic training data and real photos, measured per channel of ``body2d.encode``."""
+between synthetic training data and real photos, measured per channel of ``body2d.encode``
+(``scripts/measure_input_seam.py``)."""
 
 from dataclasses import dataclass
 
@@ -7,8 +8,7 @@ import cv2
 import numpy as np
 
 from garmentkit import body2d
-from garmentkit.errors import InputError
-from garmentkit.frontend.bridge import render_photo
+from garmentkit.seam.detections import DetectedRenders
 
 
 @dataclass
@@ -57,12 +57,6 @@ def sample_and_photo_inputs(arrays: dict[str, np.ndarray], result, photo_side: i
 def measure_seam(generator, frontend, count: int, seed: int, resolution: int = 128) -> list[InputAgreement]:
     """``InputAgreement`` of ``count`` synthetic samples rendered as photos (their own framing;
     upper-body ones end at their cut) and run through ``frontend``; photos without a detection are left out."""
-    rng, found = np.random.default_rng(seed), []
-    for _ in range(count):
-        photo = render_photo(generator, rng, zoom=(1.0, 1.0), shift=0.0)
-        try:
-            result = frontend.run(photo.image, generator.bundle.spec.segmentation_classes)
-        except InputError:
-            continue
-        found.append(compare_inputs(*sample_and_photo_inputs(photo.sample.arrays, result, photo.image.shape[1], resolution)))
-    return found
+    renders = DetectedRenders(generator, frontend, count, seed, zoom=(1.0, 1.0), shift=0.0)
+    return [compare_inputs(*sample_and_photo_inputs(photo.sample.arrays, result, photo.image.shape[1], resolution))
+            for photo, result in renders]
