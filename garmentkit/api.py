@@ -10,11 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
-from garmentkit.components import load_garment
+from garmentkit.components import build_frontend, load_garment, retargeter
 from garmentkit.config import load_config
 from garmentkit.frontend.detect import DetectionResult
 from garmentkit.frontend.image_io import load_image
-from garmentkit.retarget.retargeter import Retargeted, Retargeter
+from garmentkit.retarget.retargeter import Retargeted
 
 __all__ = ["detect", "load_garment", "retarget"]
 
@@ -25,8 +25,6 @@ def _image(image: np.ndarray | str | Path) -> np.ndarray:
 
 def detect(image: np.ndarray | str | Path, garment: str = "tshirt", overrides: Sequence[str] = ()) -> DetectionResult:
     """The front end on a photo (path or (H, W, 3) uint8 RGB) for ``garment``'s clothing classes."""
-    from garmentkit.components import build_frontend
-
     cfg = load_config([f"garment={garment}", *overrides])
     return build_frontend(cfg).run(_image(image), load_garment(garment).spec.segmentation_classes)
 
@@ -37,4 +35,4 @@ def retarget(image: np.ndarray | str | Path, garment: str = "tshirt", *, refine:
     """Fit ``garment`` to the person in ``image``: detect, CRNet, online refinement (unless
     ``refine=False``). ``mask``: your (H, W) bool clothing mask; ``person`` / ``box`` pick a person."""
     cfg = load_config([f"garment={garment}", *overrides])
-    return Retargeter(cfg, Path(checkpoint) if checkpoint else None).run(_image(image), mask, person, box, refine)
+    return retargeter(cfg, Path(checkpoint) if checkpoint else None).run(_image(image), mask, person, box, refine)

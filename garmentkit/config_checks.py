@@ -1,20 +1,23 @@
-"""Range checks shared by the typed config sections (``config_schema`` and the stages' own)."""
+"""Helpers of the typed config sections: range checks, list defaults, and changed copies."""
 
+import dataclasses
+from collections.abc import Mapping
 from dataclasses import field
 from typing import Any, TypeVar
 
-from omegaconf import OmegaConf
-
 from garmentkit.errors import ConfigError
-
 
 T = TypeVar("T")
 
 
-def typed_section(section: Any, cls: type[T]) -> T:
-    """A config section (``cfg.loss``, ``cfg.benchmark``...) as its dataclass ``cls`` (nested sections
-    as their dataclasses too), whose checks run."""
-    return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cls), section))
+def updated(section: T, changes: Mapping[str, Any]) -> T:
+    """A copy of the config dataclass ``section`` with ``changes`` (nested dicts for nested sections);
+    the copy's range checks run again."""
+    values = {}
+    for key, value in changes.items():
+        current = getattr(section, key)
+        values[key] = updated(current, value) if isinstance(value, Mapping) and dataclasses.is_dataclass(current) else value
+    return dataclasses.replace(section, **values)
 
 
 def require(condition: bool, key: str, message: str) -> None:

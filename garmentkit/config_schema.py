@@ -1,236 +1,35 @@
-"""The config: every default lives here, once. Types are checked by OmegaConf, ranges here.
-
-``conf/`` holds only the Hydra composition and named presets that override these defaults (e.g.
-``conf/synth/paper.yaml``); ``garmentkit show-config`` prints the composed result. Each stage owns
-one section. A value out of range raises ``ConfigError`` naming the key.
+"""The whole config: one typed section per stage, each defined (with its defaults and range checks)
+beside the code that reads it, gathered here. ``conf/`` holds only the Hydra composition and named
+presets (e.g. ``conf/synth/paper.yaml``); ``garmentkit show-config`` prints the composed result. A
+plugin stage that declares a config adds a section named after it (``with_stage_sections``).
 """
 
+import dataclasses
+import functools
 from dataclasses import dataclass, field
 
 from garmentkit.benchmark.config import BenchmarkConfig
-from garmentkit.config_checks import require, require_spec, values_field
+from garmentkit.body.config import BodyConfig
+from garmentkit.config_checks import require
+from garmentkit.errors import ConfigError
 from garmentkit.evaluate.config import EvaluateConfig
+from garmentkit.frontend.config import DetectConfig
+from garmentkit.garment.config import AddGarmentConfig, GarmentBuildConfig
 from garmentkit.model.config import LossConfig, ModelConfig
 from garmentkit.retarget.config import ExportConfig, RefineConfig, VideoConfig
+from garmentkit.synth.config import SynthConfig
 from garmentkit.train.config import TrainConfig
 
 
 @dataclass
-class BodyConfig:
-    """Which registered body model to use."""
+class PipelineConfig:
+    """``garmentkit pipeline``: the registered stages it runs, in order (a plugin's may be added)."""
 
-    model: str = "anny"  # registered body_model plugin
-
-
-@dataclass
-class GarmentBuildConfig:
-    """How a garment template is bound to the canonical body (paper Sec. 4)."""
-
-    contact_threshold_m: float = 0.012  # garment vertices closer than this to the canonical body are contacts
-    ease_m: float = 0.006  # minimum gap between garment and canonical body
-    skin_weights_per_vertex: int = 8
+    stages: list[str] = field(default_factory=lambda: ["synthesize", "train", "evaluate"])
 
     def __post_init__(self) -> None:
-        require(0.0 < self.contact_threshold_m <= 0.1, "garment_build.contact_threshold_m", "must be in (0, 0.1] metres")
-        require(0.0 <= self.ease_m <= 0.05, "garment_build.ease_m", "must be in [0, 0.05] metres")
-        require(1 <= self.skin_weights_per_vertex <= 16, "garment_build.skin_weights_per_vertex", "must be 1..16")
-
-
-@dataclass
-class AddGarmentConfig:
-    """Limits and fitting settings for ``add-garment``."""
-
-    max_faces: int = 200_000  # larger meshes are refused (decimate them first)
-    target_faces: int = 12_000  # meshes above this are decimated to it
-    max_vertices: int = 8_000  # output size limit of a garment (network output = vertex count)
-    fit_iterations: int = 30
-    max_fit_residual_m: float = 0.08  # refuse a garment whose fitted surface stays this far from the body
-
-    def __post_init__(self) -> None:
-        require(self.max_faces > 0, "add_garment.max_faces", "must be positive")
-        require(100 <= self.target_faces <= self.max_faces, "add_garment.target_faces", "must be in [100, max_faces]")
-        require(self.max_vertices >= 100, "add_garment.max_vertices", "must be at least 100")
-        require(self.fit_iterations >= 0, "add_garment.fit_iterations", "must be >= 0")
-        require(self.max_fit_residual_m > 0, "add_garment.max_fit_residual_m", "must be positive")
-
-
-@dataclass
-class DetectConfig:
-    """The image front end (``garmentkit detect``): detector and clothing plugins, crop framing."""
-
-    detector: str = "mediapipe"  # registered detector plugin (2D keypoints + person mask)
-    clothing: str = "skin"  # registered clothing_segmenter plugin (detect --mask overrides it)
-    resolution: int = 256  # network input crop, pixels (the paper's 256)
-    work_resolution: int = 512  # crop size the detector and the segmenter run on
-    crop_padding: float = 1.15  # network crop side = person box's longer side x this
-    pass_padding: float = 1.4  # framing of the second detection pass
-    second_pass: bool = True  # detect again on a padded crop around the person; keep the more confident
-    # ... only when that crop zooms in: its side at most this share of the first pass's (a person who
-    # fills the photo gains no pixels from it, and an upper body framed with room below gets invented hips)
-    second_pass_zoom: float = 0.8
-
-    def __post_init__(self) -> None:
-        require(32 <= self.resolution <= 2048, "detect.resolution", "must be in [32, 2048] pixels")
-        require(128 <= self.work_resolution <= 4096, "detect.work_resolution", "must be in [128, 4096] pixels")
-        require(1.0 <= self.crop_padding <= 3.0, "detect.crop_padding", "must be in [1, 3]")
-        require(1.0 <= self.pass_padding <= 3.0, "detect.pass_padding", "must be in [1, 3]")
-        require(0.0 < self.second_pass_zoom <= 10.0, "detect.second_pass_zoom", "must be in (0, 10]")
-
-
-@dataclass
-class SynthShapeConfig:
-    """Body shapes: anny's age-conditioned distributions, a share drawn uniformly, then clipped."""
-
-    age_years: list[float] = values_field(18.0, 65.0)  # morphological age, uniform
-    gender: list[float] = values_field(0.0, 1.0)
-    uniform_fraction: float = 0.2  # share of bodies with uniform height/weight/muscle/proportions (extremes)
-    height: list[float] = values_field(0.0, 1.0)  # clip range
-    weight: list[float] = values_field(0.0, 0.85)  # clip range (above 0.85 the template garments are far too small)
-
-    def __post_init__(self) -> None:
-        require_spec(self.age_years, "synth.shape.age_years")
-        require(16.0 <= self.age_years[0] and self.age_years[1] <= 90.0, "synth.shape.age_years", "adults: within [16, 90] years")
-        require(0.0 <= self.uniform_fraction <= 1.0, "synth.shape.uniform_fraction", "must be in [0, 1]")
-        for name in ("gender", "height", "weight"):
-            require_spec(getattr(self, name), f"synth.shape.{name}")
-            require(0.0 <= getattr(self, name)[0] and getattr(self, name)[1] <= 1.0, f"synth.shape.{name}", "must lie in [0, 1]")
-
-
-@dataclass
-class SynthLegModeConfig:
-    """Leg angles of one leg mode (degrees, [min, mode, max]); a random leg leads, the other trails."""
-
-    lead_hip: list[float]  # + swings the thigh forward
-    trail_hip: list[float]
-    lead_knee: list[float]
-    trail_knee: list[float]
-    spine_flexion: list[float]  # added to the spine's own draw
-
-
-@dataclass
-class SynthArmModeConfig:
-    """Arm angles of one arm mode (degrees, [min, mode, max]); each arm draws its mode on its own."""
-
-    shoulder_raise: list[float]  # from the A-pose: -38 hangs at the side, 45 is horizontal
-    shoulder_forward: list[float]  # swing forward (+) or back (-)
-    elbow_bend: list[float]
-
-
-def _arm_mode(raise_: tuple, forward: tuple, elbow: tuple):
-    return field(default_factory=lambda: SynthArmModeConfig(list(raise_), list(forward), list(elbow)))
-
-
-def _leg_mode(lead_hip: tuple, trail_hip: tuple, lead_knee: tuple, trail_knee: tuple, spine: tuple):
-    return field(default_factory=lambda: SynthLegModeConfig(*(list(v) for v in (lead_hip, trail_hip, lead_knee, trail_knee, spine))))
-
-
-@dataclass
-class SynthPoseConfig:
-    """Joint angles in degrees from the A-pose, each a triangular [min, mode, max] (``body.poses``);
-    left and right limbs draw independently."""
-
-    spine_flexion: list[float] = values_field(-10.0, 2.0, 25.0)  # + bends forward
-    spine_side: list[float] = values_field(-12.0, 0.0, 12.0)
-    spine_twist: list[float] = values_field(-25.0, 0.0, 25.0)
-    neck_flexion: list[float] = values_field(-20.0, 5.0, 30.0)
-    neck_side: list[float] = values_field(-15.0, 0.0, 15.0)
-    neck_twist: list[float] = values_field(-45.0, 0.0, 45.0)
-    clavicle_raise: list[float] = values_field(-5.0, 0.0, 15.0)
-    shoulder_twist: list[float] = values_field(-40.0, 0.0, 40.0)
-    hip_side: list[float] = values_field(-4.0, 2.0, 20.0)  # + spreads the leg outwards
-    hip_twist: list[float] = values_field(-15.0, 0.0, 20.0)
-    arm_modes: list[float] = values_field(0.5, 0.35, 0.15)  # weights of down, out, raised (each arm draws its own)
-    down: SynthArmModeConfig = _arm_mode((-38.0, -30.0, -15.0), (-25.0, 5.0, 40.0), (0.0, 10.0, 100.0))
-    out: SynthArmModeConfig = _arm_mode((-20.0, 10.0, 50.0), (-30.0, 10.0, 85.0), (0.0, 30.0, 135.0))
-    raised: SynthArmModeConfig = _arm_mode((40.0, 75.0, 100.0), (-20.0, 10.0, 60.0), (0.0, 30.0, 135.0))
-    leg_modes: list[float] = values_field(0.5, 0.35, 0.15)  # weights of standing, walking, crouching
-    standing: SynthLegModeConfig = _leg_mode((-8.0, 0.0, 12.0), (-8.0, 0.0, 12.0), (0.0, 3.0, 15.0), (0.0, 3.0, 15.0), (0.0, 0.0, 0.0))
-    walking: SynthLegModeConfig = _leg_mode((0.0, 20.0, 40.0), (-30.0, -12.0, 0.0), (0.0, 10.0, 40.0), (0.0, 25.0, 70.0), (0.0, 2.0, 8.0))
-    crouching: SynthLegModeConfig = _leg_mode((40.0, 80.0, 105.0), (30.0, 70.0, 100.0), (50.0, 100.0, 130.0), (40.0, 90.0, 130.0), (5.0, 20.0, 40.0))
-
-    def __post_init__(self) -> None:
-        for name in ("spine_flexion", "spine_side", "spine_twist", "neck_flexion", "neck_side", "neck_twist",
-                     "clavicle_raise", "shoulder_twist", "hip_side", "hip_twist"):
-            require_spec(getattr(self, name), f"synth.pose.{name}", triangular=True)
-        for modes, names in ((("down", "out", "raised"), ("shoulder_raise", "shoulder_forward", "elbow_bend")),
-                             (("standing", "walking", "crouching"), ("lead_hip", "trail_hip", "lead_knee", "trail_knee", "spine_flexion"))):
-            for mode in modes:
-                for name in names:
-                    require_spec(getattr(getattr(self, mode), name), f"synth.pose.{mode}.{name}", triangular=True)
-        for name, modes in (("arm_modes", "down, out, raised"), ("leg_modes", "standing, walking, crouching")):
-            weights = getattr(self, name)
-            require(len(weights) == 3 and min(weights) >= 0 and sum(weights) > 0,
-                    f"synth.pose.{name}", f"must be 3 non-negative weights ({modes}), not all 0")
-
-
-@dataclass
-class SynthCameraConfig:
-    """Weak-perspective cameras (degrees); framing follows ``detect.crop_padding``, jittered. A share
-    of samples is framed like a waist- or chest-up photo (``synth.samplers.CameraSampler``)."""
-
-    yaw: list[float] = values_field(-180.0, 180.0)  # uniform: the full circle around the body
-    pitch: list[float] = values_field(-20.0, 0.0, 20.0)
-    roll: list[float] = values_field(-10.0, 0.0, 10.0)
-    scale_jitter: float = 0.06  # relative jitter of the crop size
-    shift_jitter: float = 0.04  # jitter of the crop centre, normalised crop units
-    upper_body_share: float = 0.25  # share of samples seen in a photo cut off below the chest/waist; 0: none
-    upper_body_cut: list[float] = values_field(0.35, 1.0)  # uniform height of that cut: 0 shoulders, 1 hips (>1: thighs)
-
-    def __post_init__(self) -> None:
-        require_spec(self.yaw, "synth.camera.yaw")
-        require_spec(self.pitch, "synth.camera.pitch", triangular=True)
-        require_spec(self.roll, "synth.camera.roll", triangular=True)
-        require(0.0 <= self.scale_jitter < 0.5, "synth.camera.scale_jitter", "must be in [0, 0.5)")
-        require(0.0 <= self.shift_jitter < 0.5, "synth.camera.shift_jitter", "must be in [0, 0.5)")
-        require(0.0 <= self.upper_body_share <= 1.0, "synth.camera.upper_body_share", "must be in [0, 1]")
-        require_spec(self.upper_body_cut, "synth.camera.upper_body_cut")
-        require(0.1 <= self.upper_body_cut[0] and self.upper_body_cut[1] <= 1.5, "synth.camera.upper_body_cut",
-                "must lie in [0.1, 1.5] (0: the shoulders, 1: the hips, along the torso in the image)")
-
-
-@dataclass
-class SynthSolverConfig:
-    """The deformation energy E = E_c + rigidity E_r + laplacian E_s (paper Sec. 3.5) and collisions."""
-
-    iterations: int = 3  # local/global iterations
-    contact_weight: float = 50.0  # weight of the contact term E_c (per contact vertex)
-    rigidity: float = 1.0  # lambda_r (ARAP)
-    laplacian: float = 0.5  # lambda_s (rotated Laplacian coordinates)
-    collision_weight: float = 2.0  # pull towards the collision-free projection of each vertex
-    collision_margin_m: float = 0.004  # garment vertices are kept this far outside the body
-    skirt_blend_m: float = 0.2  # from the hips down, over this depth a skirt's skinning moves onto the legs
-
-    def __post_init__(self) -> None:
-        require(1 <= self.iterations <= 50, "synth.solver.iterations", "must be 1..50")
-        for name in ("contact_weight", "rigidity", "collision_weight"):
-            require(getattr(self, name) > 0, f"synth.solver.{name}", "must be positive")
-        require(self.laplacian >= 0, "synth.solver.laplacian", "must be >= 0")
-        require(0.0 <= self.collision_margin_m <= 0.03, "synth.solver.collision_margin_m", "must be in [0, 0.03] metres")
-        require(0.0 <= self.skirt_blend_m <= 1.0, "synth.solver.skirt_blend_m", "must be in [0, 1] metres")
-
-
-@dataclass
-class SynthConfig:
-    """``garmentkit synthesize``: how many samples, how they are sharded, and their distributions."""
-
-    num_samples: int = 6000  # samples in the data set (the paper uses 100,000: synth=paper)
-    samples_per_shard: int = 100  # each shard is a pure function of (garment, config, seed, shard index)
-    resolution: int = 128  # crop size of the stored 2D body input and masks, pixels
-    workers: int = 2  # local processes; 0 or 1 runs in this process
-    batch_size: int = 16  # bodies per body-model forward pass
-    shards: str = "all"  # which shards this run makes: all, 3, 3-7 or 0-9,20-29 (spread over machines)
-    dir: str = ""  # data set root; empty: <output_dir>/synth (one folder per garment and config hash)
-    shape: SynthShapeConfig = field(default_factory=SynthShapeConfig)
-    pose: SynthPoseConfig = field(default_factory=SynthPoseConfig)
-    camera: SynthCameraConfig = field(default_factory=SynthCameraConfig)
-    solver: SynthSolverConfig = field(default_factory=SynthSolverConfig)
-
-    def __post_init__(self) -> None:
-        require(self.num_samples > 0, "synth.num_samples", "must be positive")
-        require(1 <= self.samples_per_shard <= 100_000, "synth.samples_per_shard", "must be in 1..100000")
-        require(16 <= self.resolution <= 1024 and self.resolution % 8 == 0, "synth.resolution", "must be a multiple of 8 in [16, 1024] pixels")
-        require(0 <= self.workers <= 256, "synth.workers", "must be in 0..256 (0 or 1: in this process)")
-        require(1 <= self.batch_size <= 256, "synth.batch_size", "must be in 1..256")
+        require(len(self.stages) > 0 and len(set(self.stages)) == len(self.stages), "pipeline.stages",
+                "must name at least one stage, each once (see `garmentkit list-stages`)")
 
 
 @dataclass
@@ -253,3 +52,28 @@ class GarmentkitConfig:
     export: ExportConfig = field(default_factory=ExportConfig)
     video: VideoConfig = field(default_factory=VideoConfig)
     benchmark: BenchmarkConfig = field(default_factory=BenchmarkConfig)
+    pipeline: PipelineConfig = field(default_factory=PipelineConfig)
+
+    def __reduce__(self):
+        """Pickled (e.g. for synthesis worker processes) with its plugin sections, whose class is made at run time."""
+        extra = tuple((f.name, f.type) for f in dataclasses.fields(self) if f.name not in _CORE_FIELDS)
+        return _rebuild, (extra, {f.name: getattr(self, f.name) for f in dataclasses.fields(self)})
+
+
+_CORE_FIELDS = frozenset(f.name for f in dataclasses.fields(GarmentkitConfig))
+
+
+@functools.cache
+def with_stage_sections(sections: tuple[tuple[str, type], ...]) -> type[GarmentkitConfig]:
+    """``GarmentkitConfig`` plus a section ``name`` of dataclass ``cls`` for each ``(name, cls)``."""
+    if not sections:
+        return GarmentkitConfig
+    taken = sorted(_CORE_FIELDS & {name for name, _ in sections})
+    if taken:
+        raise ConfigError(f"the config section of stage '{taken[0]}' clashes with a built-in section; rename the stage")
+    fields = [(name, cls, field(default_factory=cls)) for name, cls in sections]
+    return dataclasses.make_dataclass("GarmentkitConfig", fields, bases=(GarmentkitConfig,), namespace={"__module__": __name__})
+
+
+def _rebuild(sections: tuple[tuple[str, type], ...], values: dict) -> GarmentkitConfig:
+    return with_stage_sections(sections)(**values)

@@ -1,9 +1,12 @@
-"""``garmentkit pipeline``: synthesize -> train -> evaluate -> register the checkpoint, resumable.
+"""``garmentkit pipeline`` and ``garmentkit run``: registered stages run on the selected garment.
 
-Each stage finds its own finished output for the same config (a data set folder named by its hash,
-a run folder named by the model/train hash, an evaluation of the current checkpoint) and skips;
-a killed pipeline re-run picks up inside the stage it was in (shards and checkpoints are atomic).
-``sweep`` expands Hydra's sweep syntax (``train.lr=0.001,0.01``) into one config per combination.
+``run_stage`` runs one stage by name (a built-in or a plugin's) with a ``StageContext`` built once
+at this edge. The pipeline runs ``pipeline.stages`` (synthesize -> train -> evaluate by default)
+and registers the train stage's checkpoint for the garment. Each stage finds its own finished
+output for the same config (a data set folder named by its hash, a run folder named by the
+model/train hash, an evaluation of the current checkpoint) and skips; a killed pipeline re-run
+picks up inside the stage it was in (shards and checkpoints are atomic). ``sweep`` expands Hydra's
+sweep syntax (``train.lr=0.001,0.01``) into one config per combination.
 """
 
 import itertools
@@ -13,40 +16,51 @@ from dataclasses import dataclass
 
 from hydra.core.override_parser.overrides_parser import OverridesParser
 
-from garmentkit.components import load_garment, load_stage
+from garmentkit.components import load_garment, load_stage, stage_context
 from garmentkit.config import load_config
 from garmentkit.errors import ConfigError
-from garmentkit.stages import StageResult
+from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.stages import StageContext, StageResult
 from garmentkit.train.checkpoint import register_checkpoint
-
-STAGES = ("synthesize", "train", "evaluate")
 
 
 @dataclass
 class PipelineResult:
-    """Each stage's result and seconds, and the checkpoint registered for the garment."""
+    """Each stage's result and seconds, and the checkpoint registered for the garment ("" if no train stage ran)."""
 
     results: dict[str, StageResult]
     seconds: dict[str, float]
     checkpoint: str
 
 
+def run_stage(name: str, context: StageContext, bundle: GarmentBundle) -> tuple[StageResult, float]:
+    """Run the registered stage ``name`` on ``bundle``; its result and seconds."""
+    start = time.perf_counter()
+    result = load_stage(name, context).run(bundle)
+    return result, time.perf_counter() - start
+
+
+def stage_line(name: str, result: StageResult, seconds: float) -> str:
+    """One line saying what a stage run did: done (resumed?) or skipped, how long, where."""
+    resumed = result.summary.get("resumed_from", 0)
+    state = "up to date, skipped" if result.skipped else ("done" + (f" (resumed from step {resumed})" if resumed else ""))
+    return f"{name:<11} {state} in {seconds:.0f} s: {result.folder}"
+
+
 def run_pipeline(overrides: list[str], report: Callable[[str], None] = print, progress: bool = True) -> PipelineResult:
-    """Run the stages on the config ``overrides`` compose to; ``report`` gets one line per stage."""
+    """Run ``pipeline.stages`` on the config ``overrides`` compose to; ``report`` gets one line per stage."""
     cfg = load_config(overrides)
     bundle = load_garment(cfg.garment)
+    context = stage_context(cfg, progress)
     results, seconds = {}, {}
-    for name in STAGES:
-        start = time.perf_counter()
-        results[name] = load_stage(name).run(bundle, cfg, progress=progress)
-        seconds[name] = time.perf_counter() - start
-        resumed = results[name].summary.get("resumed_from", 0)
-        state = "up to date, skipped" if results[name].skipped else ("done" + (f" (resumed from step {resumed})" if resumed else ""))
-        report(f"{name:<11} {state} in {seconds[name]:.0f} s: {results[name].folder}")
-    checkpoint = results["train"].files[0]
-    register_checkpoint(bundle.name, checkpoint)
-    report(f"{'register':<11} {bundle.name} now uses {checkpoint}")
-    return PipelineResult(results, seconds, str(checkpoint))
+    for name in cfg.pipeline.stages:
+        results[name], seconds[name] = run_stage(name, context, bundle)
+        report(stage_line(name, results[name], seconds[name]))
+    checkpoint = str(results["train"].files[0]) if "train" in results else ""
+    if checkpoint:
+        register_checkpoint(bundle.name, checkpoint)
+        report(f"{'register':<11} {bundle.name} now uses {checkpoint}")
+    return PipelineResult(results, seconds, checkpoint)
 
 
 def sweep(overrides: list[str]) -> list[list[str]]:

@@ -1,15 +1,20 @@
-"""The stage interface: a garment bundle plus a config in, files out.
+"""The stage interface: a stage is built with a ``StageContext`` and run on a garment bundle.
 
-Stages (synthesize, and the train, refine, export and benchmark stages that build on it) register
-as components of kind ``stage`` through the plugin hook, the built-ins like any third party's;
-``garmentkit list-stages`` lists them. A stage keeps its outputs in folders keyed by what they
-depend on, so running it again with the same inputs finds them and skips the work.
+A stage (synthesize, train, evaluate, benchmark, or a plugin's) registers as a component of kind
+``stage`` (``ComponentSpec("stage", name, factory, description, config=...)``); the edge (CLI,
+Python API, pipeline) builds the context once and calls ``factory(context)``. ``garmentkit
+list-stages`` lists the stages and ``garmentkit run NAME`` runs any of them. A stage keeps its
+outputs in folders keyed by what they depend on, so running it again with the same inputs finds
+them and skips the work.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
+from garmentkit.body.model import BodyModel
+from garmentkit.frontend.detect import Frontend
 from garmentkit.garment.bundle import GarmentBundle
 
 
@@ -23,11 +28,39 @@ class StageResult:
     skipped: bool = False  # everything was already there for this config
 
 
+@dataclass
+class StageContext:
+    """What a stage gets from the edge: the validated config (``garmentkit.config_schema.
+    GarmentkitConfig``: every section a typed dataclass), the configured body model and front end,
+    and whether to show progress bars. The factories build on first use and return the same object
+    after; ``body_factory`` is picklable, so worker processes build their own body model with it."""
+
+    config: Any
+    body_factory: Callable[[], BodyModel]
+    frontend_factory: Callable[[], Frontend]
+    progress: bool = True
+    section_name: str = ""  # the stage this context was handed to (names a plugin stage's own section)
+
+    @property
+    def body(self) -> BodyModel:
+        return self.body_factory()
+
+    @property
+    def frontend(self) -> Frontend:
+        return self.frontend_factory()
+
+    @property
+    def section(self) -> Any:
+        """The stage's own config section (``config.<stage name>``)."""
+        if not self.section_name or not hasattr(self.config, self.section_name):
+            raise AttributeError(f"stage '{self.section_name}' declares no config section")
+        return getattr(self.config, self.section_name)
+
 
 class Stage(Protocol):
-    """One step of the pipeline, run against whichever garment is selected. Its name and
-    description are those of its ``ComponentSpec`` (listed without building the stage)."""
+    """One step of the pipeline, built by its ``ComponentSpec.factory(context)``. Its name and
+    description are those of its spec (listed without building the stage)."""
 
-    def run(self, bundle: GarmentBundle, cfg: Any, progress: bool = True) -> StageResult:
-        """Run on ``bundle`` with the composed config ``cfg``; write files, return what was made."""
+    def run(self, bundle: GarmentBundle) -> StageResult:
+        """Run on ``bundle``; write files, return what was made."""
         ...

@@ -17,6 +17,7 @@ average is printed with them.
 import argparse
 import os
 import tempfile
+from functools import partial
 import time
 from pathlib import Path
 
@@ -27,7 +28,8 @@ from torch.utils.data import DataLoader
 from garmentkit.components import load_body_model, load_garment
 from garmentkit.config import load_config
 from garmentkit.data import ShardSet, SyntheticDataset
-from garmentkit.synth.dataset import load_shard, synthesize
+from garmentkit.synth.dataset import synthesize
+from garmentkit.synth.shard_files import load_shard
 
 BATCH = 32
 
@@ -35,7 +37,7 @@ BATCH = 32
 def make_small_set(folder: str) -> Path:
     cfg = load_config(["garment=tshirt", "synth.num_samples=128", "synth.samples_per_shard=32",
                        f"synth.workers={min(2, os.cpu_count() or 1)}", f"synth.dir={folder}"])
-    path, _, _ = synthesize(cfg, load_garment("tshirt"), load_body_model(cfg.body.model), progress=False)
+    path, _, _ = synthesize(cfg, load_garment("tshirt"), partial(load_body_model, cfg.body.model), progress=False)
     return path
 
 

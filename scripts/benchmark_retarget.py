@@ -24,6 +24,7 @@ from garmentkit.paths import ASSETS_DIR
 from garmentkit.photo import as_batch, photo_arrays
 from garmentkit.retarget.config import ExportConfig, VideoConfig
 from garmentkit.retarget.export import export
+from garmentkit.components import retargeter as load_retargeter
 from garmentkit.retarget.retargeter import Retargeter
 from garmentkit.retarget.video import Clip, VideoOptions, retarget_video
 
@@ -68,7 +69,7 @@ def main() -> None:
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a config override (repeatable)")
     parser.add_argument("--video-only", action="store_true", help="time only --clip")
     args = parser.parse_args()
-    retargeter = Retargeter(load_config([f"garment={args.garment}", *args.set]))
+    retargeter = load_retargeter(load_config([f"garment={args.garment}", *args.set]))
     if args.clip is not None:
         retargeter.run(load_image(args.photos[0]))  # warm-up
         video_speed(retargeter, args.clip, args.frames)

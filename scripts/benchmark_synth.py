@@ -14,11 +14,13 @@ import cProfile
 import os
 import pstats
 import tempfile
+from functools import partial
 import time
 
 from garmentkit.config import load_config
 from garmentkit.components import load_body_model, load_garment, sample_generator
-from garmentkit.synth.dataset import sample_rngs, synthesize
+from garmentkit.synth.dataset import synthesize
+from garmentkit.synth.shard_making import sample_rngs
 
 #: Profile entries (file suffix, function name) reported as stages.
 STAGES = {
@@ -42,7 +44,7 @@ def end_to_end(overrides: list[str], samples: int) -> float:
         cfg = load_config([*overrides, f"synth.dir={folder}", f"synth.num_samples={per * (shards + workers)}",
                            f"synth.samples_per_shard={per}"])
         stamps: list[tuple[float, int]] = []
-        synthesize(cfg, load_garment(cfg.garment), load_body_model(cfg.body.model), progress=False,
+        synthesize(cfg, load_garment(cfg.garment), partial(load_body_model, cfg.body.model), progress=False,
                    on_shard=lambda count: stamps.append((time.perf_counter(), count)))
         first = workers - 1  # once every worker has finished a shard
         done = sum(count for _, count in stamps[first + 1:])

@@ -11,7 +11,6 @@ The seed differs from ``calibrate_keypoints.py``'s, so the calibration is measur
 
 import dataclasses
 
-from omegaconf import OmegaConf
 
 from garmentkit.components import build_frontend, sample_generator
 from garmentkit.config import load_config
@@ -31,7 +30,7 @@ def main() -> None:
     cfg = load_config([f"garment={args.garment}", f"synth.camera.yaw=[{-args.yaw},{args.yaw}]", "synth.camera.upper_body_share=0"])
     generator = sample_generator(cfg)
     two = build_frontend(cfg)
-    one = dataclasses.replace(two, settings=OmegaConf.merge(cfg.detect, {"second_pass": False}))
+    one = dataclasses.replace(two, settings=dataclasses.replace(cfg.detect, second_pass=False))
     print(f"{'framing':<30}{'passes':<8}{'found':>7}{'flip':>5}{'med %':>7}{'p90 %':>7}{'med px':>7}{'p90 px':>7}"
           f"{'IoU':>6}   plain keypoints: med % / p90 %")
     for framing, options in FRAMINGS.items():

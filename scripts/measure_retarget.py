@@ -15,12 +15,12 @@ from garmentkit.errors import InputError
 from garmentkit.frontend.image_io import load_image
 from garmentkit.retarget.config import ExportConfig
 from garmentkit.retarget.export import export
-from garmentkit.retarget.retargeter import Retargeter
+from garmentkit.components import retargeter as load_retargeter
 from garmentkit.train.real import IMAGE_SUFFIXES
 
 
 def measure(folder: Path, garment: str, overrides: list[str]) -> list[dict]:
-    retargeter = Retargeter(load_config([f"garment={garment}", *overrides]))
+    retargeter = load_retargeter(load_config([f"garment={garment}", *overrides]))
     rows = []
     for photo in sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES):
         try:

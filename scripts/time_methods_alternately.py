@@ -11,12 +11,11 @@ Usage: ``.venv/bin/python scripts/time_methods_alternately.py dress --photos 12 
 
 import argparse
 import statistics
-from pathlib import Path
 
 from garmentkit.benchmark.methods import Methods
 from garmentkit.benchmark.stage import benchmark_root
 from garmentkit.benchmark.sources import SyntheticSource
-from garmentkit.components import build_frontend, sample_generator
+from garmentkit.components import build_frontend, sample_generator, stage_context
 from garmentkit.config import load_config
 from garmentkit.errors import InputError
 from garmentkit.photo import require_clothing
@@ -34,7 +33,7 @@ def main() -> None:
     generator = sample_generator(cfg)
     source = SyntheticSource(cfg, generator, benchmark_root(cfg, generator.bundle))
     source.photos.build(generator)
-    methods, frontend = Methods(cfg, generator, progress=False), build_frontend(cfg)
+    methods, frontend = Methods(stage_context(cfg, progress=False), generator), build_frontend(cfg)
     if methods.unavailable:
         raise SystemExit(f"error: {methods.unavailable}")
     seconds: dict[str, list[float]] = {args.a: [], args.b: []}

@@ -14,7 +14,7 @@ from pathlib import Path
 from garmentkit.benchmark.config import DEV_SEED
 from garmentkit.benchmark.report import SYNTHETIC_MEASURES
 from garmentkit.benchmark.stage import BenchmarkStage
-from garmentkit.components import load_garment
+from garmentkit.components import load_garment, stage_context
 from garmentkit.config import load_config
 
 
@@ -31,7 +31,7 @@ def main() -> None:
               f"benchmark.methods=[{args.methods}]", "benchmark.clips=0", "benchmark.figure_photos=0", *args.overrides]
     bundle = load_garment(args.garment)
     for variant in args.variant or [""]:
-        result = BenchmarkStage().run(bundle, load_config([*common, *shlex.split(variant)]), progress=False)
+        result = BenchmarkStage(stage_context(load_config([*common, *shlex.split(variant)]), progress=False)).run(bundle)
         print(f"variant [{variant or 'as configured'}] ({result.summary['synthetic'][args.methods.split(',')[0]]['detected']} detected)")
         for method, entry in result.summary["synthetic"].items():
             cells = "  ".join(f"{title} {entry[key]['mean']:.{digits}f}" for key, title, digits in SYNTHETIC_MEASURES)

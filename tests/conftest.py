@@ -1,5 +1,9 @@
-"""Shared fixtures: the body model, a small garment cut from the body's tights, isolated user data."""
+"""Shared fixtures: the body model, a small garment cut from the body's tights, isolated user data,
+the example plugin pip-installed into a folder of its own."""
 
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +17,7 @@ from garmentkit.config import load_config
 from garmentkit.geometry import MeshQuery, nondegenerate
 
 SHARED = Path(__file__).resolve().parents[2] / "shared"
+EXAMPLE_PLUGIN = Path(__file__).resolve().parents[1] / "plugins" / "garmentkit-example-garments"
 
 
 @pytest.fixture(scope="session")
@@ -50,3 +55,16 @@ def user_home(tmp_path, monkeypatch) -> Path:
     home = tmp_path / "garmentkit-home"
     monkeypatch.setenv("GARMENTKIT_HOME", str(home))
     return home
+
+
+@pytest.fixture(scope="session")
+def example_plugin_site(tmp_path_factory) -> Path:
+    """A real (non-editable) pip install of the example plugin package into a target folder that a
+    CLI subprocess sees on its ``PYTHONPATH``: the venv shared by other test runs stays untouched."""
+    root = tmp_path_factory.mktemp("example-plugin")
+    source = shutil.copytree(EXAMPLE_PLUGIN, root / "source", ignore=shutil.ignore_patterns("build", "*.egg-info"))
+    site = root / "site"
+    install = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
+                              "--no-index", "--target", str(site), str(source)], capture_output=True, text=True, timeout=300)
+    assert install.returncode == 0, install.stderr
+    return site

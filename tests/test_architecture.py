@@ -1,8 +1,10 @@
-"""The walls of the code base: no import cycles between garmentkit's modules (counting imports made
-inside functions too, so none can hide there), every module importable first in a fresh process,
-and the body model and detector libraries used only behind their adapters."""
+"""The walls of the code base: the packages in a declared order of layers, each importing only
+from the layers below it (counting imports inside functions and modules named in strings, so none
+can hide there), no import cycles between modules, every module importable first in a fresh
+process, and the body model and detector libraries used only behind their adapters."""
 
 import ast
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -18,11 +20,39 @@ def module_name(path: Path) -> str:
 
 
 MODULES = {module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+#: A string naming a module (``"garmentkit.synth.stage"`` or ``"garmentkit.synth.stage:SynthesizeStage"``).
+MODULE_STRING = re.compile(r"^(garmentkit(?:\.\w+)+)(?::\w+)?$")
+
+#: The layers, lowest first: a module may import from its own layer and the layers below, never
+#: above. Units are garmentkit's subpackages and top-level modules; a module named here by its full
+#: dotted path (below ``garmentkit.``) is placed on its own.
+LAYERS: list[tuple[str, set[str]]] = [
+    ("core", {"errors", "paths", "atomic", "o3d", "geometry", "camera", "config_checks", "cache_keys",
+              "keypoint_calibration", "body2d", "metrics"}),
+    ("body", {"body"}),
+    ("render", {"render"}),
+    ("garment", {"garment"}),
+    ("plugin registry", {"plugins"}),
+    ("frontend", {"frontend"}),
+    ("stage interface", {"stages"}),
+    ("synth", {"synth"}),
+    ("model", {"model"}),
+    ("data", {"data"}),
+    ("photo", {"photo"}),
+    ("train", {"train"}),
+    ("evaluate/retarget", {"evaluate", "retarget"}),
+    ("seam", {"seam"}),
+    ("benchmark", {"benchmark"}),
+    ("config", {"config_schema", "config"}),
+    ("composition root", {"components"}),
+    ("edge", {"pipeline", "api", "cli", "plugins.builtin", "__main__", ""}),
+]
 
 
 def imports(path: Path) -> set[str]:
-    """Every module ``path`` imports, anywhere in the file (top level or inside functions). Importing
-    a submodule also imports its parent packages; those implicit edges are left out."""
+    """Every module ``path`` imports, anywhere in the file (top level or inside functions), and every
+    garmentkit module a string in it names (``importlib`` and entry-point style). Importing a
+    submodule also imports its parent packages; those implicit edges are left out."""
     found = set()
     for node in ast.walk(ast.parse(path.read_text(), str(path))):
         if isinstance(node, ast.Import):
@@ -30,6 +60,28 @@ def imports(path: Path) -> set[str]:
         elif isinstance(node, ast.ImportFrom) and node.module:
             submodules = {f"{node.module}.{alias.name}" for alias in node.names} & set(MODULES)
             found.update(submodules or {node.module})  # `from pkg import module` names the module
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and MODULE_STRING.match(node.value):
+            found.add(MODULE_STRING.match(node.value).group(1))
+    return found
+
+
+def layer_of(module: str) -> int:
+    """The index in ``LAYERS`` of a garmentkit module (its own entry, else its unit's)."""
+    inner = module.removeprefix("garmentkit").removeprefix(".")
+    for candidate in (inner, inner.split(".")[0]):
+        for index, (_, units) in enumerate(LAYERS):
+            if candidate in units:
+                return index
+    raise AssertionError(f"{module} is in no layer of tests/test_architecture.py: LAYERS; add its package there")
+
+
+def upward_imports(graph: dict[str, set[str]]) -> list[str]:
+    """Each import of a module from a higher layer, as 'a (layer) imports b (layer)'."""
+    found = []
+    for module, targets in sorted(graph.items()):
+        for target in sorted(targets):
+            if layer_of(target) > layer_of(module):
+                found.append(f"{module} ({LAYERS[layer_of(module)][0]}) imports {target} ({LAYERS[layer_of(target)][0]})")
     return found
 
 
@@ -73,6 +125,23 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 def test_the_cycle_finder_finds_cycles():
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
     assert cycles({"a": {"b"}, "b": set()}) == []
+
+
+def test_every_module_has_a_layer_and_imports_only_downwards():
+    graph = internal_graph()
+    assert upward_imports(graph) == []
+
+
+def test_the_layer_check_catches_a_planted_upward_import(tmp_path):
+    """An upward import is found whether written as an import (even inside a function) or as a string."""
+    planted = tmp_path / "planted.py"
+    planted.write_text("def f():\n    from garmentkit.components import load_garment\n"
+                       "TARGET = 'garmentkit.benchmark.stage:BenchmarkStage'\n")
+    graph = internal_graph()
+    graph["garmentkit.synth.dataset"] |= {m for m in imports(planted) if m in MODULES}
+    assert upward_imports(graph) == [
+        "garmentkit.synth.dataset (synth) imports garmentkit.benchmark.stage (benchmark)",
+        "garmentkit.synth.dataset (synth) imports garmentkit.components (composition root)"]
 
 
 def test_no_import_cycles_between_modules():

@@ -12,7 +12,7 @@ from garmentkit.benchmark.methods import Methods
 from garmentkit.benchmark.results import MethodStore
 from garmentkit.benchmark.scoring import PhotoTruth
 from garmentkit.benchmark.stage import BenchmarkStage
-from garmentkit.components import build_frontend, load_garment, sample_generator
+from garmentkit.components import build_frontend, load_garment, sample_generator, stage_context
 from garmentkit.config import load_config
 from garmentkit.errors import ConfigError
 from garmentkit.frontend.crop import CropTransform
@@ -80,7 +80,7 @@ def test_result_keys_that_name_one_setting_twice_are_refused(tmp_path):
 
 
 def test_a_missing_ablation_is_left_out_with_the_command_that_makes_it(generator):
-    methods = Methods(load_config([*FULL_BODY, "benchmark.methods=[crnet-synthetic,crnet-full]"]), generator)
+    methods = Methods(stage_context(load_config([*FULL_BODY, "benchmark.methods=[crnet-synthetic,crnet-full]"])), generator)
     assert methods.names == ["crnet-synthetic"]
     reason = methods.unavailable["crnet-full"]
     assert "benchmark.train_images" in reason and "benchmark.checkpoints.full" in reason
@@ -115,7 +115,7 @@ def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
                  "benchmark.bodyfit.pose_iterations=40", "benchmark.bodyfit.silhouette_iterations=20", "refine.iterations=[5,5,5]",
                  "benchmark.clips=1", "benchmark.clip_frames=4"]
     cfg = load_config(overrides)
-    result = BenchmarkStage().run(load_garment("tshirt"), cfg, progress=False)
+    result = BenchmarkStage(stage_context(cfg, progress=False)).run(load_garment("tshirt"))
     report = json.loads((result.folder / "benchmark.json").read_text())
     rows = report["synthetic"]
     assert list(rows) == ["bodyfit", "bodyfit+clothing", "crnet-synthetic", "crnet-synthetic+refine"]
@@ -138,12 +138,12 @@ def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
         raise AssertionError(f"re-ran {methods}")
 
     monkeypatch.setattr(Methods, "run", refuse)
-    again = BenchmarkStage().run(load_garment("tshirt"), cfg, progress=False)
+    again = BenchmarkStage(stage_context(cfg, progress=False)).run(load_garment("tshirt"))
     assert json.loads((again.folder / "benchmark.json").read_text())["synthetic"] == rows
     done = sorted((tmp_path / "tshirt" / "results").rglob("00001.json"))
     done[0].unlink()
     with pytest.raises(AssertionError, match=r"re-ran \['bodyfit'\]"):
-        BenchmarkStage().run(load_garment("tshirt"), cfg, progress=False)
+        BenchmarkStage(stage_context(cfg, progress=False)).run(load_garment("tshirt"))
 
 
 @pytest.mark.slow
@@ -160,7 +160,7 @@ def test_an_imported_garment_is_benchmarked_and_a_missing_checkpoint_is_named(tm
     cfg = load_config(["garment=importedtop", f"benchmark.dir={tmp_path}", "benchmark.num_images=1", "benchmark.size=256",
                        "benchmark.cloth.seconds=0.1", "benchmark.clips=0", "benchmark.methods=[bodyfit,crnet-synthetic]",
                        "benchmark.bodyfit.pose_iterations=20", "benchmark.bodyfit.silhouette_iterations=10"])
-    result = BenchmarkStage().run(load_garment("importedtop"), cfg, progress=False)
+    result = BenchmarkStage(stage_context(cfg, progress=False)).run(load_garment("importedtop"))
     report = json.loads((result.folder / "benchmark.json").read_text())
     assert list(report["synthetic"]) == ["bodyfit"] and report["synthetic"]["bodyfit"]["photos"] == 1
     assert "crnet-synthetic" in report["unavailable"]  # no checkpoint yet: the table says how to get one

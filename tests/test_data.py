@@ -1,5 +1,6 @@
 """The read-only data-set API: opening shard folders, splits, the torch Dataset and its input cache."""
 
+from functools import partial
 import json
 import shutil
 from dataclasses import replace
@@ -17,7 +18,8 @@ from garmentkit.config import load_config
 from garmentkit.data import ShardSet, SyntheticDataset, cache_file
 from garmentkit.data import torch_dataset
 from garmentkit.errors import InputError
-from garmentkit.synth.dataset import MANIFEST_FILE, load_shard, shard_path, synthesize
+from garmentkit.synth.dataset import synthesize
+from garmentkit.synth.shard_files import load_shard, MANIFEST_FILE, shard_path
 
 RESOLUTION = 64
 
@@ -33,7 +35,7 @@ def folder(tmp_path_factory, bundle) -> Path:
     tmp = tmp_path_factory.mktemp("synth")
     cfg = load_config(["garment=tshirt", "synth.num_samples=6", "synth.samples_per_shard=3", "synth.workers=1",
                        f"synth.resolution={RESOLUTION}", f"synth.dir={tmp}"])
-    path, _, _ = synthesize(cfg, bundle, load_body_model(cfg.body.model), progress=False)
+    path, _, _ = synthesize(cfg, bundle, partial(load_body_model, cfg.body.model), progress=False)
     return path
 
 

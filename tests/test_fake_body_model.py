@@ -17,7 +17,7 @@ from garmentkit.garment.bundle import GarmentBundle, GarmentSpec
 from garmentkit.garment.derive import bind_garment
 from garmentkit.plugins.hookspecs import ComponentSpec, hookimpl
 from garmentkit.plugins.manager import plugin_manager
-from garmentkit.synth.dataset import sample_rngs
+from garmentkit.synth.shard_making import sample_rngs
 from garmentkit.synth.sample import SampleGenerator
 
 from conftest import tights_top

@@ -4,7 +4,6 @@ import dataclasses
 
 import numpy as np
 import pytest
-from omegaconf import OmegaConf
 
 from garmentkit.components import build_frontend, sample_generator
 from garmentkit.config import load_config
@@ -41,6 +40,6 @@ def test_detector_on_renders_within_bounds(generator):
     assert s["median_px256"] < 4.0  # pixels of the 256 network crop
     assert s["median_iou"] > 0.85
     assert s["median_pct"] < s["plain_median_pct"]  # the calibration moves keypoints towards the detector's
-    one = dataclasses.replace(two, settings=OmegaConf.merge(cfg.detect, {"second_pass": False}))
+    one = dataclasses.replace(two, settings=dataclasses.replace(cfg.detect, second_pass=False))
     single = measure(one, generator, count=12, seed=7, **tiny).summary()
     assert s["p90_pct"] <= single["p90_pct"] + 0.3  # the second pass does not make small people worse

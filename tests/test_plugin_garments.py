@@ -18,7 +18,6 @@ from garmentkit.plugins.manager import plugin_manager
 from garmentkit.plugins.hookspecs import ComponentSpec
 from garmentkit.plugins.registry import component_entries, garment_entries
 
-EXAMPLE_PLUGIN = Path(__file__).resolve().parents[1] / "plugins" / "garmentkit-example-garments"
 BUILTINS = {"tshirt", "longsleeve", "sleeveless", "dress"}
 
 
@@ -35,14 +34,8 @@ def rows(stdout: str) -> dict[str, list[str]]:
 
 
 @pytest.mark.slow
-def test_pip_installed_example_plugin_adds_its_garment(tmp_path):
-    """A real (non-editable) pip install of the example package into a target folder the CLI sees
-    on its path: the venv shared by other test runs is left untouched, so there is nothing to undo."""
-    source = shutil.copytree(EXAMPLE_PLUGIN, tmp_path / "source", ignore=shutil.ignore_patterns("build", "*.egg-info"))
-    site = tmp_path / "site"
-    install = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-                              "--no-index", "--target", str(site), str(source)], capture_output=True, text=True, timeout=300)
-    assert install.returncode == 0, install.stderr
+def test_pip_installed_example_plugin_adds_its_garment(example_plugin_site, tmp_path):
+    site = example_plugin_site
     assert (site / "garmentkit_example_garments/garments/croptop/template.obj").is_file()  # package data installed
     result = list_garments(site, tmp_path / "home")
     assert result.returncode == 0 and result.stderr == "", result.stderr

@@ -12,12 +12,11 @@ import pytest
 import torch
 
 from garmentkit.camera import Camera, project, to_pixels
+from garmentkit.components import retargeter as load_retargeter
 from garmentkit.config import load_config
-from garmentkit.config_checks import typed_section
 from garmentkit.errors import ConfigError
 from garmentkit.frontend.image_io import load_image
 from garmentkit.photo import as_batch, outside_distance, photo_arrays
-from garmentkit.retarget.config import RefineConfig
 from garmentkit.retarget.refine import Refiner
 from garmentkit.retarget.retargeter import Retargeter
 
@@ -29,7 +28,7 @@ def setup(tmp_path_factory):
     """The T-shirt retargeter (shipped checkpoint) and the astronaut's photo batch."""
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("GARMENTKIT_HOME", str(tmp_path_factory.mktemp("home")))
-        retargeter = Retargeter(load_config(["garment=tshirt", "refine.time_budget_s=10"]))
+        retargeter = load_retargeter(load_config(["garment=tshirt", "refine.time_budget_s=10"]))
     detection = retargeter.detect(load_image(ASTRONAUT))
     arrays = photo_arrays(detection, retargeter.resolution)
     return retargeter, detection, arrays
@@ -113,4 +112,4 @@ def test_a_fit_that_missed_its_contacts_is_not_refit(setup):
 @pytest.mark.parametrize("weights", [[1.0, 2.0], [1.0, -1.0, 1.0]])
 def test_containment_weights_are_three_non_negative_numbers(weights):
     with pytest.raises(ConfigError, match="refine.containment_weights"):
-        typed_section(load_config([f"refine.containment_weights={weights}"]).refine, RefineConfig)
+        load_config([f"refine.containment_weights={weights}"])

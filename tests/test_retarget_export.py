@@ -140,7 +140,7 @@ def test_cli_bad_input_is_one_line(args, message, tmp_path):
 def test_a_garment_without_a_checkpoint_names_the_pipeline_command(monkeypatch):
     monkeypatch.setattr(retargeter, "find_checkpoint", lambda bundle: None)
     with pytest.raises(InputError, match=r"no trained checkpoint; make one with `garmentkit pipeline garment=sleeveless`"):
-        retargeter.Retargeter(load_config(["garment=sleeveless"]))
+        retargeter.Retargeter(load_config(["garment=sleeveless"]), load_garment("sleeveless"), frontend=None)
 
 
 def test_result_json_warns_when_refinement_leaves_the_contacts_far_from_their_keypoints(sample_state, tmp_path):

@@ -8,11 +8,11 @@ from pathlib import Path
 
 import pytest
 
+from garmentkit.components import retargeter as load_retargeter
 from garmentkit.config import load_config
 from garmentkit.frontend.image_io import load_image
 from garmentkit.retarget.config import ExportConfig
 from garmentkit.retarget.export import export
-from garmentkit.retarget.retargeter import Retargeter
 
 pytestmark = pytest.mark.slow
 
@@ -34,7 +34,7 @@ def results(tmp_path_factory):
         retargeters, rows = {}, {}
         for photo in photos:
             garment = SUITS.get(photo.name, "tshirt")
-            retargeter = retargeters.setdefault(garment, Retargeter(load_config([f"garment={garment}", "refine.time_budget_s=10"])))
+            retargeter = retargeters.setdefault(garment, load_retargeter(load_config([f"garment={garment}", "refine.time_budget_s=10"])))
             result = retargeter.run(load_image(photo))
             with tempfile.TemporaryDirectory() as tmp:
                 summary = export(result.state(), retargeter.bundle, ExportConfig(), retargeter.loss_cfg, Path(tmp) / "out").summary

@@ -14,7 +14,8 @@ from garmentkit.config import load_config
 from garmentkit.errors import ConfigError, InputError
 from garmentkit.components import load_garment
 from garmentkit.paths import BUILTIN_GARMENTS_DIR
-from garmentkit.synth.dataset import MANIFEST_FILE, _prepare_folder, load_shard, parse_shards, plan, shard_path
+from garmentkit.synth.dataset_plan import parse_shards, plan
+from garmentkit.synth.shard_files import load_shard, MANIFEST_FILE, prepare_folder, shard_path
 
 GARMENT = "sleeveless"  # the smallest built-in
 
@@ -46,10 +47,10 @@ def test_folder_is_named_by_what_changes_samples(bundle, tmp_path):
 
 def test_a_folder_holding_another_config_is_refused(bundle, tmp_path):
     p = plan(load_config([f"output_dir={tmp_path}"]), bundle)
-    _prepare_folder(p)
+    prepare_folder(p)
     (p.folder / "config.json").write_text(json.dumps({**p.key, "seed": 99}))
     with pytest.raises(InputError, match="does not match this config"):
-        _prepare_folder(p)
+        prepare_folder(p)
 
 
 def _cli(*args: str, home) -> subprocess.Popen:

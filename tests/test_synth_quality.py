@@ -16,7 +16,8 @@ from garmentkit.components import load_body_model, sample_generator
 from garmentkit.config import load_config
 from garmentkit.geometry import MeshQuery
 from garmentkit.paths import BUILTIN_GARMENTS_DIR
-from garmentkit.synth.dataset import make_shard, sample_rngs, write_shard
+from garmentkit.synth.shard_files import write_shard
+from garmentkit.synth.shard_making import make_shard, sample_rngs
 
 BUILTINS = ("tshirt", "longsleeve", "sleeveless", "dress")
 SAMPLES = 5

@@ -12,7 +12,7 @@ from garmentkit.config import load_config
 from garmentkit.errors import ConfigError
 from garmentkit.garment.bundle import GarmentBundle, GarmentSpec
 from garmentkit.garment.derive import bind_garment
-from garmentkit.synth.dataset import sample_rngs
+from garmentkit.synth.shard_making import sample_rngs
 from garmentkit.synth.sample import SampleGenerator
 from garmentkit.body.poses import LEG_MODES, PoseSampler
 from garmentkit.synth.body_surface import reduced_faces

@@ -13,7 +13,7 @@ from garmentkit.config import load_config
 from garmentkit.paths import BUILTIN_GARMENTS_DIR
 from garmentkit.render.raycast import Mesh, Scene, weak_perspective_rays
 from garmentkit.synth.body_surface import RAYCAST_SHARE, reduced_faces
-from garmentkit.synth.dataset import sample_rngs
+from garmentkit.synth.shard_making import sample_rngs
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,7 @@
 """The train stage: overfitting a tiny set, exact checkpoint round trip and resume, refusal of
 foreign or damaged checkpoints, a NaN stop that keeps the last good checkpoint, exact augmentation."""
 
+from functools import partial
 import json
 import os
 import shutil
@@ -14,7 +15,7 @@ import torch
 from safetensors.torch import load_file
 
 from garmentkit.camera import Camera, project
-from garmentkit.components import load_body_model, load_garment
+from garmentkit.components import load_body_model, load_garment, stage_context
 from garmentkit.config import load_config
 from garmentkit.data.shards import ShardSet
 from garmentkit.data.torch_dataset import SyntheticDataset
@@ -45,13 +46,13 @@ def tiny(tmp_path_factory):
         overrides = [*TINY, f"output_dir={root}"]
         cfg = load_config(overrides)
         bundle = load_garment("tshirt")
-        synthesize(cfg, bundle, load_body_model(cfg.body.model), progress=False)
+        synthesize(cfg, bundle, partial(load_body_model, cfg.body.model), progress=False)
         yield overrides, bundle, root
 
 
 def run(overrides, bundle, *extra):
     cfg = load_config([*overrides, *extra])
-    return TrainStage().run(bundle, cfg, progress=False)
+    return TrainStage(stage_context(cfg, progress=False)).run(bundle)
 
 
 def losses(folder: Path) -> list[float]:
@@ -230,9 +231,9 @@ def test_full_training_uses_real_photos(tiny, tmp_path):
     records = [json.loads(line) for line in (result.folder / "metrics.jsonl").read_text().splitlines()]
     logged = [r for r in records if "Lc" in r]
     assert len(logged) == 3 and all(np.isfinite(r["Lc"]) and np.isfinite(r["Ld"]) and r["Ld"] > 0 for r in logged)
-    evaluated = EvaluateStage().run(bundle, load_config([*overrides, "train=full", f"train.real_images={folder}", "train.real_every=1",
+    evaluated = EvaluateStage(stage_context(load_config([*overrides, "train=full", f"train.real_images={folder}", "train.real_every=1",
                                                          "train.real_batch_size=2", "train.steps=3", "train.run=full",
-                                                         f"evaluate.real_images={folder}"]), progress=False)
+                                                         f"evaluate.real_images={folder}"]), progress=False)).run(bundle)
     real = evaluated.summary["real"]
     assert real["photos"] == 3 and set(real["per_photo"]) == {p.name for p in photos}
     assert all(0 < v["Ld_pct"] < 100 and 0 <= v["Lc_pct"] < 200 for v in real["per_photo"].values())

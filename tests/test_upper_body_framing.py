@@ -12,7 +12,7 @@ from garmentkit.frontend.crop import square_around
 from garmentkit.frontend.passes import SEEN
 from garmentkit.paths import BUILTIN_GARMENTS_DIR
 from garmentkit.seam.photos import render_photo
-from garmentkit.synth.dataset import sample_rngs
+from garmentkit.synth.shard_making import sample_rngs
 from garmentkit.synth.sample import SampleGenerator
 
 GARMENT = "tshirt"

@@ -7,16 +7,18 @@ of ``benchmark.train_images``, all three alike so only the losses differ. The ru
 train-stage runs (``ab-<name>``), so a finished one is found again and a killed one resumes.
 """
 
+import dataclasses
 from pathlib import Path
 
-from omegaconf import OmegaConf
-
 from garmentkit.benchmark.config import BenchmarkConfig
-from garmentkit.components import load_stage
+from garmentkit.config_checks import updated
 from garmentkit.errors import InputError
 from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.stages import StageContext
+from garmentkit.synth.stage import SynthesizeStage
 from garmentkit.train.checkpoint import find_checkpoint
 from garmentkit.train.config import TRAIN_PRESETS
+from garmentkit.train.stage import TrainStage
 
 ABLATIONS = tuple(TRAIN_PRESETS)
 
@@ -26,15 +28,15 @@ def ablation_config(cfg, bench: BenchmarkConfig, name: str, base: Path):
     weights = {"contact_weight": 0.0, "silhouette_weight": 0.0, **TRAIN_PRESETS[name]}
     train = {**weights, "init": str(Path(base).resolve()), "steps": bench.ablation_steps, "lr": bench.ablation_lr,
              "real_images": str(Path(bench.train_images).resolve()), "run": f"ab-{name}"}
-    return OmegaConf.merge(cfg, {"train": train})
+    return updated(cfg, {"train": train})
 
 
-def fine_tune(cfg, bundle: GarmentBundle, bench: BenchmarkConfig, name: str, progress: bool = True) -> Path:
+def fine_tune(context: StageContext, bundle: GarmentBundle, bench: BenchmarkConfig, name: str) -> Path:
     """The checkpoint folder of ablation ``name`` (synthesizing and training what is missing)."""
     base = find_checkpoint(bundle)
     if base is None:
         raise InputError(f"garment '{bundle.name}' has no trained checkpoint to fine-tune the ablations from; "
                          f"make one with `garmentkit pipeline garment={bundle.name}`")
-    tuned = ablation_config(cfg, bench, name, base)
-    load_stage("synthesize").run(bundle, tuned, progress=progress)
-    return load_stage("train").run(bundle, tuned, progress=progress).files[0]
+    tuned = dataclasses.replace(context, config=ablation_config(context.config, bench, name, base))
+    SynthesizeStage(tuned).run(bundle)
+    return TrainStage(tuned).run(bundle).files[0]

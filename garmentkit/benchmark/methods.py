@@ -9,19 +9,19 @@ body-fit rows, one CRNet pass for an ablation's two rows); each row's seconds ar
 """
 
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-from omegaconf import OmegaConf
 
 from garmentkit.benchmark.ablations import fine_tune
 from garmentkit.benchmark.bodyfit import BodyFitter, dress
 from garmentkit.benchmark.config import BenchmarkConfig
-from garmentkit.config_checks import typed_section
+from garmentkit.config_checks import updated
 from garmentkit.errors import InputError
 from garmentkit.frontend.detect import DetectionResult
 from garmentkit.retarget.retargeter import Retargeter
+from garmentkit.stages import StageContext
 from garmentkit.synth.sample import SampleGenerator
 from garmentkit.train.checkpoint import find_checkpoint
 
@@ -49,9 +49,9 @@ def ablation(method: str) -> str:
 class Methods:
     """The configured methods for one garment, built once for many photos."""
 
-    def __init__(self, cfg, generator: SampleGenerator, progress: bool = True) -> None:
-        self.cfg, self.generator = cfg, generator
-        self.bench: BenchmarkConfig = typed_section(cfg.benchmark, BenchmarkConfig)
+    def __init__(self, context: StageContext, generator: SampleGenerator) -> None:
+        self.context, self.cfg, self.generator = context, context.config, generator
+        self.bench: BenchmarkConfig = self.cfg.benchmark
         self.checkpoints: dict[str, Path] = {}
         self.unavailable: dict[str, str] = {}
         bundle = generator.bundle
@@ -61,7 +61,7 @@ class Methods:
                 continue
             folder = getattr(self.bench.checkpoints, name)
             if not folder and self.bench.train_images:
-                folder = fine_tune(cfg, bundle, self.bench, name, progress)
+                folder = fine_tune(context, bundle, self.bench, name)
             elif not folder and name == "synthetic":
                 folder = find_checkpoint(bundle)
             if not folder and name == "synthetic":
@@ -83,8 +83,8 @@ class Methods:
         ``benchmark.refine_time_budget_s``)."""
         if name not in self._retargeters:
             budget = self.bench.refine_time_budget_s
-            cfg = OmegaConf.merge(self.cfg, {"refine": {"time_budget_s": budget, "warm_time_budget_s": budget}})
-            self._retargeters[name] = Retargeter(cfg, checkpoint=self.checkpoints[name])
+            cfg = updated(self.cfg, {"refine": {"time_budget_s": budget, "warm_time_budget_s": budget}})
+            self._retargeters[name] = Retargeter(cfg, self.generator.bundle, self.context.frontend, self.checkpoints[name])
         return self._retargeters[name]
 
     def main_ablation(self) -> str | None:
@@ -101,13 +101,13 @@ class Methods:
 
     def key(self, method: str) -> dict:
         """What a method's result depends on besides the photo (hashed into its results folder)."""
-        common = {"method": method, "version": METHODS_VERSION, "detect": OmegaConf.to_container(self.cfg.detect, resolve=True)}
+        common = {"method": method, "version": METHODS_VERSION, "detect": asdict(self.cfg.detect)}
         if method in BODY_FIT_ROWS:
-            return {**common, "bodyfit": OmegaConf.to_container(self.cfg.benchmark.bodyfit, resolve=True),
-                    "solver": OmegaConf.to_container(self.cfg.synth.solver, resolve=True), "body": self.cfg.body.model}
+            return {**common, "bodyfit": asdict(self.cfg.benchmark.bodyfit),
+                    "solver": asdict(self.cfg.synth.solver), "body": self.cfg.body.model}
         checkpoint = self.checkpoints[ablation(method)]
         return {**common, "checkpoint": str(checkpoint.resolve()), "step_meta": (checkpoint / "checkpoint.json").read_text(),
-                "refine": OmegaConf.to_container(self.cfg.refine, resolve=True), "loss": OmegaConf.to_container(self.cfg.loss, resolve=True),
+                "refine": asdict(self.cfg.refine), "loss": asdict(self.cfg.loss),
                 "refine_time_budget_s": self.bench.refine_time_budget_s}
 
     def run(self, methods: list[str], image: np.ndarray, detection: DetectionResult) -> dict[str, MethodOutput]:

@@ -12,21 +12,18 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from garmentkit.benchmark.config import BenchmarkConfig
 from garmentkit.benchmark.dataset import SET_VERSION, BenchmarkSet
 from garmentkit.benchmark.scoring import SCORING_VERSION, PhotoTruth
-from garmentkit.config_checks import typed_section
 from garmentkit.errors import InputError
 from garmentkit.frontend.detect import DetectionResult
 from garmentkit.frontend.image_io import load_image
 from garmentkit.garment.bundle import GarmentBundle
-from garmentkit.model.config import LossConfig
 from garmentkit.model.photo_losses import PhotoLosses, PhotoTargets
 from garmentkit.photo import as_batch, photo_arrays
 from garmentkit.retarget.drawing import render_in_photo
 from garmentkit.retarget.export import masks_measures
 from garmentkit.retarget.photo_camera import PhotoCamera
-from garmentkit.synth.dataset import config_hash, dataset_key
+from garmentkit.synth.dataset_plan import config_hash, dataset_key
 from garmentkit.synth.sample import SampleGenerator
 from garmentkit.train.real import IMAGE_SUFFIXES
 
@@ -40,7 +37,7 @@ class SyntheticSource:
     """The garment's benchmark set (built here if missing): photos ``00000`` ... with exact truth."""
 
     def __init__(self, cfg, generator: SampleGenerator, root: Path) -> None:
-        bench = typed_section(cfg.benchmark, BenchmarkConfig)
+        bench = cfg.benchmark
         bundle = generator.bundle
         set_key = {"dataset": dataset_key(cfg, bundle), "seed": bench.seed, "size": bench.size,
                    "cloth": dict(vars(bench.cloth)), "version": SET_VERSION}
@@ -81,7 +78,7 @@ class RealSource:
         self.key = f"real-{folder.name}-{digest.hexdigest()[:10]}"
         self.names = list(self.paths)
         self.bundle = bundle
-        self.losses = PhotoLosses(bundle, typed_section(cfg.loss, LossConfig))
+        self.losses = PhotoLosses(bundle, cfg.loss)
         self.template = bundle.vertices.astype(np.float32)
         self.scoring = REAL_SCORING_VERSION
         self._targets: dict[str, PhotoTargets] = {}

@@ -7,12 +7,11 @@ redoes nothing finished), then writes ``benchmark.md`` / ``benchmark.json`` (Tab
 first photos) into ``<benchmark.dir or output_dir/benchmark>/<garment>/``.
 """
 
+import dataclasses
 import json
 from pathlib import Path
-from typing import Any
 
 import cv2
-from omegaconf import OmegaConf
 from tqdm import tqdm
 
 from garmentkit.atomic import write_png, write_text_atomic
@@ -23,12 +22,12 @@ from garmentkit.benchmark.report import (REAL_MEASURES, SYNTHETIC_MEASURES, figu
                                          stability_table, summarise)
 from garmentkit.benchmark.results import MethodStore
 from garmentkit.benchmark.sources import RealSource, SyntheticSource
-from garmentkit.components import build_frontend, sample_generator
-from garmentkit.config_checks import typed_section
+from garmentkit.config_checks import updated
 from garmentkit.errors import InputError
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.photo import require_clothing
-from garmentkit.stages import StageResult
+from garmentkit.stages import StageContext, StageResult
+from garmentkit.synth.sample import SampleGenerator
 
 REPORT_MD, REPORT_JSON, FIGURE = "benchmark.md", "benchmark.json", "benchmark.png"
 #: The paper's temporal stability with online refinement (Eq. 9).
@@ -43,18 +42,21 @@ def benchmark_root(cfg, bundle: GarmentBundle) -> Path:
 class BenchmarkStage:
     """See the module docstring."""
 
-    def run(self, bundle: GarmentBundle, cfg: Any, progress: bool = True) -> StageResult:
-        bench = typed_section(cfg.benchmark, BenchmarkConfig)
-        cfg = OmegaConf.merge(cfg, {"garment": bundle.name})
+    def __init__(self, context: StageContext) -> None:
+        self.context = context
+
+    def run(self, bundle: GarmentBundle) -> StageResult:
+        cfg = updated(self.context.config, {"garment": bundle.name})
+        context, bench, progress = dataclasses.replace(self.context, config=cfg), cfg.benchmark, self.context.progress
         root = benchmark_root(cfg, bundle)
-        generator = sample_generator(cfg)
+        generator = SampleGenerator(bundle, context.body, cfg)
         real = RealSource(Path(bench.real_photos), bundle, cfg) if bench.real_photos else None  # a bad folder fails first
-        methods = Methods(cfg, generator, progress)
+        methods = Methods(context, generator)
         synthetic = SyntheticSource(cfg, generator, root)
         with tqdm(total=len(synthetic.photos.missing()), desc=f"benchmark set {bundle.name}", unit="photo",
                   disable=not progress, dynamic_ncols=True) as bar:
             built = synthetic.photos.build(generator, on_photo=lambda _: bar.update())
-        frontend = build_frontend(cfg)
+        frontend = context.frontend
         tables = {"synthetic": _evaluate(synthetic, methods, frontend, bundle, root / "results", progress)}
         if real is not None:
             tables["real"] = _evaluate(real, methods, frontend, bundle, root / "results", progress)

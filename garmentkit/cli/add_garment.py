@@ -19,12 +19,16 @@ def add_garment(
 ) -> None:
     """Add a garment from an OBJ: detect units and up axis, fit it to the canonical body, derive
     contacts and classes, and write a bundle to the user's garments folder."""
+    from functools import partial
+
+    from garmentkit.components import load_body_model
     from garmentkit.garment.importer import ImportOptions, import_garment
     from garmentkit.garment.summary import summarize
+    from garmentkit.plugins.registry import garment_entries
 
     cfg = load_config(overrides or [])
     options = ImportOptions(name=name, kind=kind, units=units, part=part, force=force)
-    result = import_garment(obj, options, cfg)
+    result = import_garment(obj, options, cfg, partial(load_body_model, cfg.body.model), garment_entries())
     for note in result.notes:
         typer.echo(f"note        {note}")
     typer.echo(summarize(result.bundle))

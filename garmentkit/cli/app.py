@@ -19,13 +19,23 @@ app = typer.Typer(
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
-def _register_commands() -> None:
-    from garmentkit.cli import add_garment, benchmark, builtin_garments, detect, garments, pipeline, retarget, setup, stages, synthesize, train
-    from garmentkit.plugins.manager import plugin_manager
+_registered: list[bool] = []
 
+
+def _register_commands() -> None:
+    """Add the built-in commands, then each plugin's (one plugin at a time: a broken one is skipped
+    with a warning line); a second call adds nothing."""
+    from garmentkit.cli import add_garment, benchmark, builtin_garments, detect, garments, pipeline, retarget, setup, stages, synthesize, train
+    from garmentkit.plugins.manager import call_plugin, implementers, plugin_manager
+
+    if _registered:
+        return
+    _registered.append(True)
     for module in (add_garment, benchmark, builtin_garments, detect, garments, pipeline, retarget, setup, stages, synthesize, train):
         module.register(app)
-    plugin_manager().hook.register_commands(cli=app)
+    pm = plugin_manager()
+    for plugin in implementers(pm, "register_commands"):
+        call_plugin(pm, plugin, "register_commands", cli=app)
 
 
 def main() -> None:

@@ -1,7 +1,5 @@
 """``garmentkit benchmark``: Table 1 for the selected garment (the benchmark stage)."""
 
-import time
-
 import typer
 
 from garmentkit.cli import OVERRIDES_HELP
@@ -15,13 +13,13 @@ def benchmark(overrides: list[str] = typer.Argument(None, help=OVERRIDES_HELP)) 
     Examples: `garmentkit benchmark garment=tshirt benchmark.num_images=10`, `garmentkit benchmark
     garment=tshirt benchmark.checkpoints.full=RUN/checkpoint benchmark.real_photos=photos/`.
     """
-    from garmentkit.components import load_garment, load_stage
+    from garmentkit.components import load_garment, stage_context
+    from garmentkit.pipeline import run_stage
 
     cfg = load_config(overrides or [])
-    start = time.perf_counter()
-    result = load_stage("benchmark").run(load_garment(cfg.garment), cfg)
+    result, seconds = run_stage("benchmark", stage_context(cfg), load_garment(cfg.garment))
     typer.echo((result.folder / "benchmark.md").read_text())
-    typer.echo(f"benchmark of {cfg.garment} in {time.perf_counter() - start:.0f} s; report, JSON and figure in {result.folder}")
+    typer.echo(f"benchmark of {cfg.garment} in {seconds:.0f} s; report, JSON and figure in {result.folder}")
 
 
 def register(app: typer.Typer) -> None:

@@ -7,7 +7,6 @@ import typer
 
 from garmentkit.cli import OVERRIDES_HELP
 from garmentkit.config import load_config
-from garmentkit.config_checks import typed_section
 from garmentkit.errors import InputError
 
 DEFAULT_PHOTO = "astronaut.jpg"
@@ -60,10 +59,9 @@ def retarget(
     """
     from tqdm import tqdm
 
+    from garmentkit.components import retargeter as load_retargeter
     from garmentkit.frontend.image_io import load_image, load_mask
-    from garmentkit.retarget.config import ExportConfig
     from garmentkit.retarget.export import check_output_folder, export
-    from garmentkit.retarget.retargeter import Retargeter
     from garmentkit.retarget.video import is_video
 
     photo, overrides = _split_image(image, list(overrides or []))
@@ -72,11 +70,11 @@ def retarget(
     cfg, user_box, folder = _settings(overrides, person, box, photo.stem, out)
     check_output_folder(folder)
     tick = time.perf_counter()
-    retargeter = Retargeter(cfg, checkpoint)
+    retargeter = load_retargeter(cfg, checkpoint)
     loaded = time.perf_counter() - tick
     rgb = load_image(photo)
     user_mask = load_mask(mask, rgb.shape[:2]) if mask is not None else None
-    export_cfg = typed_section(cfg.export, ExportConfig)
+    export_cfg = cfg.export
     with tqdm(total=2, desc="retarget", unit="step", leave=False, dynamic_ncols=True, disable=None) as bar:
         bar.set_postfix_str("detect, CRNet, refine")
         result = retargeter.run(rgb, user_mask, person, user_box, refine=not no_refine)
@@ -104,9 +102,8 @@ def _retarget_video(clip_path: Path, overrides: list[str], out: Path | None, per
     """``retarget CLIP``: every frame through ``retarget.video.retarget_video``, with a progress bar and a summary."""
     from tqdm import tqdm
 
-    from garmentkit.retarget.config import VideoConfig
+    from garmentkit.components import retargeter as load_retargeter
     from garmentkit.retarget.export import load_texture
-    from garmentkit.retarget.retargeter import Retargeter
     from garmentkit.retarget.video import Clip, VideoOptions, check_video_folder, retarget_video
 
     if mask is not None:
@@ -114,9 +111,9 @@ def _retarget_video(clip_path: Path, overrides: list[str], out: Path | None, per
     cfg, user_box, folder = _settings(overrides, person, box, clip_path.stem, out)
     check_video_folder(folder)
     clip = Clip.open(clip_path)
-    video_cfg = typed_section(cfg.video, VideoConfig)
+    video_cfg = cfg.video
     tick = time.perf_counter()
-    retargeter = Retargeter(cfg, checkpoint)
+    retargeter = load_retargeter(cfg, checkpoint)
     loaded = time.perf_counter() - tick
     texture_image, _ = load_texture(texture, retargeter.bundle)
     options = VideoOptions(refine=not no_refine, person=person, box=user_box, texture=texture_image, alpha=cfg.export.overlay_alpha)
@@ -156,15 +153,12 @@ def export_result(
 ) -> None:
     """Redo the export of a retarget result (e.g. with another texture or views), without the network."""
     from garmentkit.components import load_garment
-    from garmentkit.model.config import LossConfig
-    from garmentkit.retarget.config import ExportConfig
     from garmentkit.retarget.export import export
     from garmentkit.retarget.result import RetargetState
 
     cfg = load_config(list(overrides or []))
     state = RetargetState.load(result)
-    export_cfg = typed_section(cfg.export, ExportConfig)
-    done = export(state, load_garment(state.garment), export_cfg, typed_section(cfg.loss, LossConfig), out or result, texture)
+    done = export(state, load_garment(state.garment), cfg.export, cfg.loss, out or result, texture)
     typer.echo(f"wrote        {done.folder}")
 
 

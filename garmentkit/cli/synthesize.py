@@ -1,6 +1,5 @@
 """Synthetic data commands: ``synthesize`` (the data set) and ``preview-synth`` (a PNG grid)."""
 
-import time
 from pathlib import Path
 
 import typer
@@ -16,12 +15,12 @@ def synthesize(overrides: list[str] = typer.Argument(None, help=OVERRIDES_HELP))
 
     `synth=paper`: the paper's 100,000 samples at 256 px. `synth.shards=0-49`: one machine's slice.
     """
-    from garmentkit.components import load_garment, load_stage
+    from garmentkit.components import load_garment, stage_context
+    from garmentkit.pipeline import run_stage
 
     cfg = load_config(overrides or [])
-    start = time.perf_counter()
-    result = load_stage("synthesize").run(load_garment(cfg.garment), cfg)
-    seconds, n = time.perf_counter() - start, result.summary
+    result, seconds = run_stage("synthesize", stage_context(cfg), load_garment(cfg.garment))
+    n = result.summary
     typer.echo(f"{n['finished_samples']} of {n['num_samples']} samples ready in {result.folder} "
                f"({n['finished_shards']}/{n['num_shards']} shards, {seconds:.0f} s{', nothing to make' if result.skipped else ''})")
     if n["missing_shards"]:
@@ -36,7 +35,7 @@ def preview_synth(
     """Draw the first samples of a garment's data set: input s, garment on it, 3D views."""
     from garmentkit.atomic import write_png
     from garmentkit.components import sample_generator
-    from garmentkit.synth.dataset import sample_rngs
+    from garmentkit.synth.shard_making import sample_rngs
     from garmentkit.synth.preview import preview_grid
 
     cfg = load_config(overrides or [])

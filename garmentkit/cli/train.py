@@ -1,7 +1,6 @@
 """``garmentkit train``: the train stage on the selected garment."""
 
 import os
-import time
 from pathlib import Path
 
 import typer
@@ -16,14 +15,14 @@ def train(overrides: list[str] = typer.Argument(None, help=OVERRIDES_HELP)) -> N
     Examples: `garmentkit train garment=dress`, `garmentkit train garment=tshirt train=full
     train.real_images=photos/`, `torchrun --nproc_per_node 2 -m garmentkit train garment=tshirt`.
     """
-    from garmentkit.components import load_garment, load_stage
+    from garmentkit.components import load_garment, stage_context
+    from garmentkit.pipeline import run_stage
 
     cfg = load_config(overrides or [])
-    start = time.perf_counter()
-    result = load_stage("train").run(load_garment(cfg.garment), cfg)
+    result, seconds = run_stage("train", stage_context(cfg), load_garment(cfg.garment))
     n = result.summary
     state = "already trained" if result.skipped else (f"resumed at step {n['resumed_from']}" if n["resumed_from"] else "trained")
-    typer.echo(f"{state}: {n['step']} steps in {time.perf_counter() - start:.0f} s; run folder {result.folder}")
+    typer.echo(f"{state}: {n['step']} steps in {seconds:.0f} s; run folder {result.folder}")
     shown = {k: v for k, v in n.items() if k not in ("step", "resumed_from")}
     if shown:
         typer.echo("validation   " + ", ".join(f"{k} {v:.3g}" for k, v in shown.items()))

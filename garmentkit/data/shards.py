@@ -24,7 +24,7 @@ import numpy as np
 from garmentkit.body2d import KEYPOINT_NAMES
 from garmentkit.errors import InputError
 from garmentkit.garment.bundle import GarmentBundle
-from garmentkit.synth.dataset import FORMAT_VERSION, MANIFEST_FILE, PACKED, shard_path
+from garmentkit.synth.shard_files import FORMAT_VERSION, MANIFEST_FILE, PACKED, shard_path
 
 #: What a reader needs from ``manifest.json``.
 _MANIFEST_KEYS = ("num_shards", "samples_per_shard", "num_samples", "missing_shards", "arrays", "garment",

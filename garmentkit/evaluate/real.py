@@ -4,22 +4,24 @@ Per photo, ``L_c`` (contact regions against the keypoint anchors) and ``L_d`` (g
 against the estimated clothing boundary), each reported in % of the crop side like the 2D error.
 """
 
+from collections.abc import Callable
 from pathlib import Path
 
 import torch
 
-from garmentkit.config_checks import typed_section
+from garmentkit.frontend.detect import Frontend
 from garmentkit.garment.bundle import GarmentBundle
-from garmentkit.model.config import LossConfig
 from garmentkit.model.crnet import CRNet
 from garmentkit.model.photo_losses import PhotoLosses, PhotoTargets
 from garmentkit.train.real import RealImages
 
 @torch.no_grad()
-def real_photo_losses(model: CRNet, bundle: GarmentBundle, cfg, folder: Path, resolution: int, progress: bool = True) -> dict:
-    """Mean and per-photo ``Lc_pct`` / ``Ld_pct`` of ``model`` on the photos in ``folder``."""
-    photos = RealImages.from_folder(Path(folder), bundle, cfg, resolution, progress)
-    losses = PhotoLosses(bundle, typed_section(cfg.loss, LossConfig))
+def real_photo_losses(model: CRNet, bundle: GarmentBundle, cfg, frontend: Callable[[], Frontend], folder: Path,
+                      resolution: int, progress: bool = True) -> dict:
+    """Mean and per-photo ``Lc_pct`` / ``Ld_pct`` of ``model`` on the photos in ``folder`` (``cfg``:
+    the typed config, its ``detect`` and ``loss`` sections; ``frontend()`` the front end of ``detect``)."""
+    photos = RealImages.from_folder(Path(folder), bundle, frontend, cfg.detect, resolution, progress)
+    losses = PhotoLosses(bundle, cfg.loss)
     model.eval()
     per_photo = {}
     for i, name in enumerate(photos.names):

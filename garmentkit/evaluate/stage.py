@@ -3,19 +3,15 @@
 import json
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any
-
-from omegaconf import OmegaConf
 
 from garmentkit.atomic import write_text_atomic
-from garmentkit.components import load_body_model
 from garmentkit.data.shards import ShardSet
 from garmentkit.errors import InputError
 from garmentkit.evaluate.heldout import evaluate_heldout, table
 from garmentkit.evaluate.real import real_photo_losses
 from garmentkit.garment.bundle import GarmentBundle
-from garmentkit.stages import StageResult
-from garmentkit.synth.dataset import plan
+from garmentkit.stages import StageContext, StageResult
+from garmentkit.synth.dataset_plan import plan
 from garmentkit.train.checkpoint import load_checkpoint, run_dir
 from garmentkit.train.loop import CHECKPOINT, run_hash
 
@@ -26,7 +22,11 @@ class EvaluateStage:
     """Writes ``evaluation.json`` and ``evaluation.md`` into the run folder; skips when they exist
     for the run's current checkpoint."""
 
-    def run(self, bundle: GarmentBundle, cfg: Any, progress: bool = True) -> StageResult:
+    def __init__(self, context: StageContext) -> None:
+        self.context = context
+
+    def run(self, bundle: GarmentBundle) -> StageResult:
+        cfg, progress = self.context.config, self.context.progress
         shards = ShardSet.open(plan(cfg, bundle).folder, bundle)
         folder = run_dir(bundle.name, shards.config_hash, f"{cfg.train.run}-{run_hash(cfg, len(shards))}")
         if not (folder / CHECKPOINT).is_dir():
@@ -40,13 +40,13 @@ class EvaluateStage:
             if done.get("step") == meta.step and done.get("real", {}).get("folder", "") == real_images:
                 return StageResult(folder, [report, folder / REPORT_MD], done, skipped=True)
         train, held_out = shards.split(cfg.train.validation_shards)
-        rows = evaluate_heldout(model, bundle, load_body_model(cfg.body.model), cfg, train, held_out, meta.model["resolution"])
+        rows = evaluate_heldout(model, bundle, self.context.body, cfg, train, held_out, meta.model["resolution"])
         title = f"{bundle.name}: {len(held_out)} held-out synthetic samples, step {meta.step} (run {folder.name})"
         summary = {"garment": bundle.name, "step": meta.step, "samples": len(held_out), "rows": [asdict(r) for r in rows],
-                   "model": OmegaConf.to_container(cfg.model), "train": OmegaConf.to_container(cfg.train)}
+                   "model": asdict(cfg.model), "train": asdict(cfg.train)}
         text = table(rows, title)
         if real_images:
-            real = real_photo_losses(model, bundle, cfg, Path(real_images), meta.model["resolution"], progress)
+            real = real_photo_losses(model, bundle, cfg, self.context.frontend_factory, Path(real_images), meta.model["resolution"], progress)
             summary["real"] = real
             text += (f"\n\n**{real['photos']} real photos ({real_images})**: L_c {real['Lc_pct']:.2f} %, "
                      f"L_d {real['Ld_pct']:.2f} % of the crop side\n")

@@ -54,6 +54,15 @@ TEXTURE_FILE = "texture.png"
 CHECKPOINT_META_FILE = "checkpoint.json"
 
 
+@dataclass(frozen=True)
+class GarmentEntry:
+    """Where a registered garment bundle lives and which plugin registered it."""
+
+    name: str
+    path: Path
+    plugin: str
+
+
 @dataclass
 class GarmentSpec:
     """The declarative part of a bundle (``garment.yaml``)."""

@@ -9,18 +9,17 @@ OBJ's UVs and material texture go into the bundle when they survive (no decimati
 
 import hashlib
 import re
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from omegaconf import DictConfig
 
 from garmentkit.body.model import BodyModel
-from garmentkit.components import load_body_model
 from garmentkit.errors import InputError
 from garmentkit.garment.align import SCALE_SLACK, UNITS, Placement, fit_similarity, fit_to_body, median_distance, place
 from garmentkit.garment.assemble import bundle_from_mesh
-from garmentkit.garment.bundle import KINDS, PREVIEW_FILE, GarmentBundle, load_bundle
+from garmentkit.garment.bundle import KINDS, PREVIEW_FILE, GarmentBundle, GarmentEntry, load_bundle
 from garmentkit.garment.hems import free_hems
 from garmentkit.garment.obj_input import ObjMesh, decimate, read_obj, select_faces
 from garmentkit.garment.obj_material import material_texture
@@ -28,7 +27,6 @@ from garmentkit.garment.parts import choose_part, split_parts
 from garmentkit.garment.uv import UVMap
 from garmentkit.geometry import MeshQuery
 from garmentkit.paths import user_garments_dir
-from garmentkit.plugins.registry import garment_entries
 
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
 
@@ -53,15 +51,16 @@ class ImportResult:
     notes: list[str] = field(default_factory=list)
 
 
-def bundle_target(name: str, force: bool) -> Path:
+def bundle_target(name: str, force: bool, registered: Mapping[str, GarmentEntry]) -> Path:
     """The bundle folder for ``name`` in the user's garments folder. Refuses names that would
-    escape it, names a built-in or plugin garment has, and an existing garment without ``force``."""
+    escape it, names a built-in or plugin garment of ``registered`` has, and an existing garment
+    without ``force``."""
     root = user_garments_dir().resolve()
     if not _NAME.match(name) or (root / name).resolve().parent != root:
         raise InputError(f"garment name '{name}' is not allowed: use letters, digits, '_', '-' or '.' "
                          f"(it names a folder in {root})")
     target = root / name
-    entry = garment_entries().get(name)
+    entry = registered.get(name)
     if entry is not None and entry.path.resolve().parent != root:
         raise InputError(f"garment name '{name}' is already used by {entry.path} (registered by {entry.plugin}); "
                          "choose another --name")
@@ -76,16 +75,16 @@ def default_name(path: Path, part: int | None) -> str:
     return f"{stem}_part{part}" if part is not None else stem
 
 
-def _check_options(options: ImportOptions) -> None:
+def _check_options(options: ImportOptions, registered: Mapping[str, GarmentEntry]) -> None:
     if options.kind is not None and options.kind not in KINDS:
         raise InputError(f"--kind '{options.kind}' is not one of {', '.join(KINDS)}")
     if options.units != "auto" and options.units not in UNITS:
         raise InputError(f"--units '{options.units}' is not one of auto, {', '.join(UNITS)}")
     if options.name is not None:
-        bundle_target(options.name, options.force)  # refuse a bad name before the heavy work
+        bundle_target(options.name, options.force, registered)  # refuse a bad name before the heavy work
 
 
-def _placement(mesh: ObjMesh, body: BodyModel, query: MeshQuery, options: ImportOptions, cfg: DictConfig) -> Placement:
+def _placement(mesh: ObjMesh, body: BodyModel, query: MeshQuery, options: ImportOptions, cfg) -> Placement:
     units = None if options.units == "auto" else options.units
     placement = place(mesh.vertices, body, query, units, cfg.garment_build.ease_m, cfg.add_garment.fit_iterations)
     if placement is None:
@@ -100,7 +99,7 @@ def _placement(mesh: ObjMesh, body: BodyModel, query: MeshQuery, options: Import
     return placement
 
 
-def _check_residual(residual: float, cfg: DictConfig) -> None:
+def _check_residual(residual: float, cfg) -> None:
     limit = cfg.add_garment.max_fit_residual_m
     if residual > limit:
         raise InputError(f"the garment is not on the body: aligned, it stays a median {residual:.3f} m from the "
@@ -124,14 +123,17 @@ def _obj_uv(garment: ObjMesh, had_uv: bool, path: Path, notes: list[str]) -> UVM
     return UVMap(garment.uv.astype(np.float32), garment.uv_faces, texture)
 
 
-def import_garment(path: Path, options: ImportOptions, cfg: DictConfig) -> ImportResult:
-    """Read, place, fit, bind and write the garment in ``path``; any problem is an ``InputError``.
-    The OBJ is read and checked before the body model is loaded, so bad input fails at once."""
+def import_garment(path: Path, options: ImportOptions, cfg, body_factory: Callable[[], BodyModel],
+                   registered: Mapping[str, GarmentEntry]) -> ImportResult:
+    """Read, place, fit, bind and write the garment in ``path`` (``cfg``: the typed config;
+    ``registered``: the garments already registered, whose names are taken); any problem is an
+    ``InputError``. The OBJ is read and checked before ``body_factory()`` loads the body model, so
+    bad input fails at once."""
     path = Path(path)
-    _check_options(options)
+    _check_options(options, registered)
     limits, notes = cfg.add_garment, []
     mesh = read_obj(path, limits.max_faces)
-    body = load_body_model(cfg.body.model)
+    body = body_factory()
     query = MeshQuery(body.rest_vertices, body.faces)
     placement = _placement(mesh, body, query, options, cfg)
     notes.append(f"read {path.name}: {len(mesh.vertices)} vertices, {len(mesh.faces)} triangles; "
@@ -139,7 +141,7 @@ def import_garment(path: Path, options: ImportOptions, cfg: DictConfig) -> Impor
     parts = split_parts(mesh, placement.transform.apply(mesh.vertices), body, query, notes)
     index = choose_part(parts, options.part, path)
     name = options.name or default_name(path, index)
-    target = bundle_target(name, options.force)
+    target = bundle_target(name, options.force, registered)
 
     chosen = parts[index or 0].vertices
     garment = select_faces(mesh, np.isin(mesh.faces, chosen).all(axis=1))

@@ -8,7 +8,7 @@ from garmentkit.body.model import BodyModel
 from garmentkit.garment.binding import GarmentBinding
 from garmentkit.garment.uv import UVMap, read_texture
 from garmentkit.render.raycast import Mesh, Render, frame_pixels, render
-from garmentkit.render.texturing import screen_texture, texture_colors
+from garmentkit.garment.texturing import screen_texture, texture_colors
 
 BODY_COLOR = (0.78, 0.72, 0.66)
 GARMENT_COLOR = (0.20, 0.45, 0.85)

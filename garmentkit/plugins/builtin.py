@@ -1,40 +1,61 @@
 """The built-in garments and components, registered through the same hooks as any plugin.
 
-The plugin manager loads this module by name like any plugin (``manager.BUILTIN_MODULE``); the
-factories import what they build only when called (so listing components loads no model).
+garmentkit declares this module as an entry point of its own group (``pyproject.toml``), so the
+plugin manager finds it like a third party's plugin; it sits above everything it registers. Each
+factory imports what it builds only when called (so listing components loads no model).
 """
 
-import importlib
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 from garmentkit.paths import BUILTIN_GARMENTS_DIR, user_garments_dir
 from garmentkit.plugins.hookspecs import ComponentSpec, hookimpl
 
 
-def _lazy(target: str) -> Callable[[], Any]:
-    """A factory building ``module:Class`` that imports the module only when called."""
-    module, _, name = target.partition(":")
+def _anny_body_model() -> Any:
+    from garmentkit.body.anny_model import AnnyBodyModel
 
-    def build() -> Any:
-        return getattr(importlib.import_module(module), name)()
-
-    build.__qualname__ = build.__name__ = f"build_{name}"
-    return build
+    return AnnyBodyModel()
 
 
-_anny_body_model = _lazy("garmentkit.body.anny_model:AnnyBodyModel")
-_mediapipe_detector = _lazy("garmentkit.frontend.detector:MediaPipeDetector")
-_skin_clothing_segmenter = _lazy("garmentkit.frontend.clothing:SkinClothingSegmenter")
-_synthesize_stage = _lazy("garmentkit.synth.stage:SynthesizeStage")
-_train_stage = _lazy("garmentkit.train.stage:TrainStage")
-_evaluate_stage = _lazy("garmentkit.evaluate.stage:EvaluateStage")
-_benchmark_stage = _lazy("garmentkit.benchmark.stage:BenchmarkStage")
+def _mediapipe_detector() -> Any:
+    from garmentkit.frontend.detector import MediaPipeDetector
+
+    return MediaPipeDetector()
+
+
+def _skin_clothing_segmenter() -> Any:
+    from garmentkit.frontend.clothing import SkinClothingSegmenter
+
+    return SkinClothingSegmenter()
+
+
+def _synthesize_stage(context: Any) -> Any:
+    from garmentkit.synth.stage import SynthesizeStage
+
+    return SynthesizeStage(context)
+
+
+def _train_stage(context: Any) -> Any:
+    from garmentkit.train.stage import TrainStage
+
+    return TrainStage(context)
+
+
+def _evaluate_stage(context: Any) -> Any:
+    from garmentkit.evaluate.stage import EvaluateStage
+
+    return EvaluateStage(context)
+
+
+def _benchmark_stage(context: Any) -> Any:
+    from garmentkit.benchmark.stage import BenchmarkStage
+
+    return BenchmarkStage(context)
 
 
 @hookimpl
-def register_garments(register: Callable[[Path], None]) -> None:
+def register_garments(register: Callable) -> None:
     register(BUILTIN_GARMENTS_DIR)
     register(user_garments_dir())
 

@@ -10,6 +10,7 @@ Each ``register_*`` hook receives a ``register`` callable. The built-in componen
 these same hooks (``garmentkit.plugins.builtin``).
 """
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,19 +27,23 @@ COMPONENT_KINDS: dict[str, str] = {
     "body_model": "a garmentkit.body.BodyModel",
     "detector": "a 2D pose + person-mask detector (garmentkit.frontend.detector.Detector)",
     "clothing_segmenter": "a clothing-silhouette estimator (garmentkit.frontend.clothing.ClothingSegmenter)",
-    "stage": "a pipeline stage (garmentkit.stages.Stage): a garment bundle and a config in, files out",
+    "stage": "a pipeline stage: factory(garmentkit.stages.StageContext) returns a garmentkit.stages.Stage",
 }
 
 
 @dataclass(frozen=True)
 class ComponentSpec:
     """One registered component: config keys choose it by ``kind`` and ``name`` (e.g.
-    ``body.model=my_body``); ``factory()`` builds it. A bad kind or name fails at registration."""
+    ``body.model=my_body``); ``factory()`` builds it (a stage's ``factory(context)``, given a
+    ``garmentkit.stages.StageContext``). A stage may declare ``config``, a dataclass whose fields
+    become the config section named after the stage (``garmentkit run NAME NAME.key=value``). A bad
+    kind, name or config fails at registration."""
 
     kind: str
     name: str
-    factory: Callable[[], Any]
+    factory: Callable[..., Any]
     description: str = ""
+    config: type | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in COMPONENT_KINDS:
@@ -47,6 +52,10 @@ class ComponentSpec:
             raise ValueError(f"{self.kind} name {self.name!r} must be a non-empty word (no spaces, '=' or ',')")
         if not callable(self.factory):
             raise ValueError(f"{self.kind} '{self.name}': factory {self.factory!r} is not callable")
+        if self.config is not None and (self.kind != "stage" or not dataclasses.is_dataclass(self.config)
+                                        or not isinstance(self.config, type) or not self.name.isidentifier()):
+            raise ValueError(f"{self.kind} '{self.name}': config must be a dataclass, given only by a stage "
+                             "whose name is a Python identifier (it names the config section)")
 
 
 @hookspec

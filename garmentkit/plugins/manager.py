@@ -1,13 +1,14 @@
-"""The plugin manager: built-ins plus every installed ``garmentkit`` entry point.
+"""The plugin manager: every installed ``garmentkit`` entry point, garmentkit's own built-ins first.
 
-Hooks are called through pluggy one plugin at a time (``call_plugin``), so a plugin whose hook
-raises is reported in one line on stderr and skipped without hiding the others. A plugin that fails
-to import, or whose ``register_*`` hooks fail when first tried, is reported once and unregistered.
-Set ``GARMENTKIT_NO_PLUGINS=1`` to load only the built-ins.
+The built-ins (``garmentkit.plugins.builtin``) are an entry point of garmentkit's own distribution,
+found like any third party's. Hooks are called through pluggy one plugin at a time
+(``call_plugin``), so a plugin whose hook raises is reported in one line on stderr and skipped
+without hiding the others. A plugin that fails to import, or whose ``register_*`` hooks fail when
+first tried, is reported once and unregistered. Set ``GARMENTKIT_NO_PLUGINS=1`` to load only the
+built-ins.
 """
 
 import functools
-import importlib
 import importlib.metadata
 import os
 import sys
@@ -17,12 +18,12 @@ from typing import Any
 
 import pluggy
 
+from garmentkit.errors import GarmentkitError
 from garmentkit.plugins import hookspecs
 
 ENTRY_POINT_GROUP = "garmentkit"
+#: The entry point of garmentkit's own built-in plugin (``pyproject.toml``).
 BUILTIN_NAME = "garmentkit.builtin"
-#: The built-in plugin, loaded by name like an entry point (it sits above everything it registers).
-BUILTIN_MODULE = "garmentkit.plugins.builtin"
 
 
 def reason(exc: BaseException) -> str:
@@ -75,8 +76,17 @@ def _works(pm: pluggy.PluginManager, plugin: Any) -> bool:
                if plugin in implementers(pm, hook))
 
 
-def _load_entry_points(pm: pluggy.PluginManager) -> None:
-    for entry_point in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
+def _entry_points(builtin_only: bool) -> list[importlib.metadata.EntryPoint]:
+    """The group's entry points, the built-in one first; a missing built-in one means a broken install."""
+    found = list(importlib.metadata.entry_points(group=ENTRY_POINT_GROUP))
+    if not any(e.name == BUILTIN_NAME for e in found):
+        raise GarmentkitError(f"garmentkit's built-in plugin (entry point '{BUILTIN_NAME}') is not installed: "
+                              "install garmentkit with `bash scripts/setup.sh` or `pip install -e .`")
+    return sorted((e for e in found if e.name == BUILTIN_NAME or not builtin_only), key=lambda e: e.name != BUILTIN_NAME)
+
+
+def _load_entry_points(pm: pluggy.PluginManager, builtin_only: bool) -> None:
+    for entry_point in _entry_points(builtin_only):
         if pm.get_plugin(entry_point.name) is not None:
             continue
         try:
@@ -94,7 +104,5 @@ def plugin_manager() -> pluggy.PluginManager:
     """The process-wide plugin manager, built on first use."""
     pm = pluggy.PluginManager(hookspecs.PROJECT)
     pm.add_hookspecs(hookspecs)
-    pm.register(importlib.import_module(BUILTIN_MODULE), name=BUILTIN_NAME)
-    if not os.environ.get("GARMENTKIT_NO_PLUGINS"):
-        _load_entry_points(pm)
+    _load_entry_points(pm, builtin_only=bool(os.environ.get("GARMENTKIT_NO_PLUGINS")))
     return pm

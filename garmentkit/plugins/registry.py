@@ -9,18 +9,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from garmentkit.errors import BundleError, ConfigError
-from garmentkit.garment.bundle import BUNDLE_FILE
+from garmentkit.garment.bundle import BUNDLE_FILE, GarmentEntry
 from garmentkit.plugins.hookspecs import COMPONENT_KINDS, ComponentSpec
 from garmentkit.plugins.manager import call_plugin, check_path, check_spec, implementers, plugin_manager, warn
-
-
-@dataclass(frozen=True)
-class GarmentEntry:
-    """Where a garment bundle lives and which plugin registered it."""
-
-    name: str
-    path: Path
-    plugin: str
 
 
 @dataclass(frozen=True)

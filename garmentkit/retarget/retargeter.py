@@ -12,15 +12,11 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from garmentkit.config_checks import typed_section
-from garmentkit.components import build_frontend, load_garment
 from garmentkit.errors import InputError
-from garmentkit.frontend.detect import DetectionResult
+from garmentkit.frontend.detect import DetectionResult, Frontend
 from garmentkit.garment.bundle import GarmentBundle
-from garmentkit.model.config import LossConfig
 from garmentkit.model.photo_losses import PhotoTargets
 from garmentkit.photo import as_batch, outside_distance, photo_arrays
-from garmentkit.retarget.config import RefineConfig
 from garmentkit.retarget.photo_camera import PhotoCamera
 from garmentkit.retarget.refine import Heads, Refiner
 from garmentkit.retarget.result import RetargetState
@@ -60,11 +56,13 @@ class Retargeted:
 
 
 class Retargeter:
-    """The garment ``cfg.garment`` with its checkpoint (registered or shipped), ready for photos."""
+    """``bundle`` with its checkpoint (``checkpoint``, or the registered or shipped one) and the
+    front end, ready for photos; ``cfg`` is the typed config (its ``loss`` and ``refine`` sections).
+    ``garmentkit.components.retargeter(cfg)`` builds the configured one."""
 
-    def __init__(self, cfg, checkpoint: Path | None = None) -> None:
+    def __init__(self, cfg, bundle: GarmentBundle, frontend: Frontend, checkpoint: Path | None = None) -> None:
         self.cfg = cfg
-        self.bundle = load_garment(cfg.garment)
+        self.bundle = bundle
         folder = checkpoint or find_checkpoint(self.bundle)
         if folder is None:
             raise InputError(f"garment '{self.bundle.name}' has no trained checkpoint; make one with "
@@ -72,10 +70,10 @@ class Retargeter:
         self.model, self.meta = load_checkpoint(Path(folder), self.bundle)
         self.checkpoint = Path(folder)
         self.resolution = int(self.meta.model["resolution"])
-        self.loss_cfg = typed_section(cfg.loss, LossConfig)
-        self.refine_cfg = typed_section(cfg.refine, RefineConfig)
+        self.loss_cfg = cfg.loss
+        self.refine_cfg = cfg.refine
         self.refiner = Refiner(self.model, self.bundle, self.loss_cfg, self.refine_cfg)
-        self.frontend = build_frontend(cfg)
+        self.frontend = frontend
         self.template = self.bundle.vertices.astype(np.float32)
 
     def detect(self, image: np.ndarray, mask: np.ndarray | None = None, person: int | None = None,

@@ -16,8 +16,9 @@ shards can be made in any order, on any machine, into one shared ``synth.dir``:
   ``garmentkit synthesize garment=dress synth=paper synth.dir=/shared/synth synth.shards=0-19``,
   ``synth.shards=20-39``, ... (``3``, ``3-7`` and ``0-9,20-29`` are all valid slices);
 - Ray or any Python job runner: one task per slice calling
-  ``garmentkit.synth.dataset.synthesize(cfg, load_garment(cfg.garment), load_body_model(cfg.body.model))``
-  with ``cfg = load_config([..., "synth.shards=0-19", "synth.workers=1"])`` (``garmentkit.components``).
+  ``garmentkit.synth.dataset.synthesize(cfg, load_garment(cfg.garment), partial(load_body_model, cfg.body.model))``
+  with ``cfg = load_config([..., "synth.shards=0-19", "synth.workers=1"])`` (``garmentkit.components``),
+  or ``garmentkit.pipeline.run_stage("synthesize", stage_context(cfg), load_garment(cfg.garment))``.
 
 Then run the command once more without ``synth.shards``: it makes whatever is missing and writes
 the complete ``manifest.json`` (each run rewrites it from the shards on disk). A killed run leaves

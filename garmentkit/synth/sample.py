@@ -34,12 +34,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
-from omegaconf import OmegaConf
 
 from garmentkit import body2d
 from garmentkit.body.model import BodyModel
 from garmentkit.camera import Camera, project, rotation_matrix, to_camera, to_pixels
-from garmentkit.config_schema import SynthConfig
 from garmentkit.errors import BundleError
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.render.raycast import Mesh, Scene, weak_perspective_rays
@@ -63,8 +61,7 @@ class SampleGenerator:
     """Everything that stays fixed while samples of one garment are made."""
 
     def __init__(self, bundle: GarmentBundle, body: BodyModel, cfg) -> None:
-        # plain dataclasses (from a typed or an untyped config): far faster attribute access per draw
-        synth = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(SynthConfig), cfg.synth))
+        synth = cfg.synth  # the typed config's section (garmentkit.synth.config.SynthConfig)
         self.bundle, self.body, self.synth = bundle, body, synth
         self.surfaces = BodySurfaces.of(body)
         self.solver = GarmentSolver(bundle, body, synth.solver, self.surfaces.collision)

@@ -13,26 +13,25 @@ import json
 import math
 import os
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 import torch
 import torch.distributed as dist
-from omegaconf import OmegaConf
 from torch.utils.data import DataLoader, Sampler
 from tqdm import tqdm
 
-from garmentkit.config_checks import typed_section
 from garmentkit import metrics
 from garmentkit.atomic import write_text_atomic
 from garmentkit.camera import Camera, project
 from garmentkit.data.shards import ShardSet
 from garmentkit.data.torch_dataset import SyntheticDataset
 from garmentkit.errors import GarmentkitError
+from garmentkit.frontend.detect import Frontend
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.model.basis import fit_deformation_basis
-from garmentkit.model.config import LossConfig, ModelConfig
 from garmentkit.model.crnet import CRNet, camera_statistics
 from garmentkit.model.losses import supervised_loss
 from garmentkit.model.photo_losses import PhotoLosses, PhotoTargets
@@ -86,9 +85,9 @@ def _generator(seed: int, step: int, stream: int) -> torch.Generator:
 def run_hash(cfg, samples: int) -> str:
     """A short hash of what shapes a run: the model, loss and train sections (less step counts and
     machine settings), the seed and the data set's size (its hash leaves ``num_samples`` out)."""
-    train = {k: v for k, v in OmegaConf.to_container(cfg.train, resolve=True).items()
+    train = {k: v for k, v in asdict(cfg.train).items()
              if k not in ("steps", "validate_every", "checkpoint_every", "log_every", "workers", "device", "threads")}
-    key = {"model": OmegaConf.to_container(cfg.model, resolve=True), "loss": OmegaConf.to_container(cfg.loss, resolve=True),
+    key = {"model": asdict(cfg.model), "loss": asdict(cfg.loss),
            "train": train, "seed": int(cfg.seed), "samples": int(samples)}
     return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:8]
 
@@ -104,11 +103,12 @@ def _device(name: str) -> torch.device:
 class Trainer:
     """One training run of CRNet for ``bundle`` on the finished shards in ``shards``."""
 
-    def __init__(self, cfg, bundle: GarmentBundle, shards: ShardSet, progress: bool = True) -> None:
+    def __init__(self, cfg, bundle: GarmentBundle, shards: ShardSet, frontend: Callable[[], Frontend], progress: bool = True) -> None:
+        """``cfg``: the typed config; ``frontend()``: the front end for ``train.real_images`` (built only if needed)."""
         self.cfg, self.bundle, self.progress = cfg, bundle, progress
         self.train_cfg = cfg.train
-        self.loss_cfg = typed_section(cfg.loss, LossConfig)
-        self.model_cfg = typed_section(cfg.model, ModelConfig)
+        self.loss_cfg = cfg.loss
+        self.model_cfg = cfg.model
         self.rank, self.world = int(os.environ.get("RANK", 0)), int(os.environ.get("WORLD_SIZE", 1))
         self.device = _device(self.train_cfg.device)
         self.train_set, self.val_set = shards.split(self.train_cfg.validation_shards)
@@ -118,7 +118,7 @@ class Trainer:
         self.photo_losses = PhotoLosses(bundle, self.loss_cfg, self.device)
         mirror = mirror_map(bundle.vertices)
         self.augment = Augmenter(self.train_cfg.augment, self.template, None if mirror is None else torch.from_numpy(mirror))
-        self.real = (RealImages.from_folder(Path(self.train_cfg.real_images), bundle, cfg, self.model_cfg.resolution, progress)
+        self.real = (RealImages.from_folder(Path(self.train_cfg.real_images), bundle, frontend, cfg.detect, self.model_cfg.resolution, progress)
                      if self.train_cfg.real_images and (self.train_cfg.contact_weight or self.train_cfg.silhouette_weight) else None)
 
     # set-up ----------------------------------------------------------------------------------
@@ -151,7 +151,7 @@ class Trainer:
     def _meta(self, step: int, validation: dict) -> CheckpointMeta:
         return CheckpointMeta(garment=self.bundle.name, vertex_count=self.bundle.output_size,
                               template_digest=template_digest(self.bundle), dataset_hash=self.dataset_hash,
-                              model=asdict(self.model_cfg), train=OmegaConf.to_container(self.cfg.train, resolve=True),
+                              model=asdict(self.model_cfg), train=asdict(self.cfg.train),
                               step=step, metrics=validation)
 
     def _loader(self, dataset: SyntheticDataset, sampler: Sampler, workers: int) -> DataLoader:

@@ -1,7 +1,8 @@
 """Real photos for the self-supervised losses: each photo run once through the front end, cached.
 
-``RealImages.from_folder(folder, bundle, cfg, resolution)`` detects the person in every image of the
-folder (``garmentkit.components.build_frontend``) and keeps what ``L_c`` and ``L_d`` need: the
+``RealImages.from_folder(folder, bundle, frontend, detect, resolution)`` detects the person in every
+image of the folder (with the front end ``frontend()`` gives, built only when a photo is not cached)
+and keeps what ``L_c`` and ``L_d`` need: the
 encoded input ``s``, the keypoints in normalised crop coordinates with their scores, and points on
 the estimated clothing silhouette. Results are cached per photo (keyed by its bytes, the garment's
 segmentation classes, the ``detect`` config, the resolution and the encoder's source) under
@@ -11,19 +12,20 @@ person are skipped and counted; a folder with none is an ``InputError``.
 
 import hashlib
 import json
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 import torch
-from omegaconf import OmegaConf
 from tqdm import tqdm
 
 from garmentkit import body2d, photo
 from garmentkit.atomic import atomic_path
 from garmentkit.cache_keys import source_version
-from garmentkit.components import build_frontend
 from garmentkit.errors import InputError
+from garmentkit.frontend.config import DetectConfig
+from garmentkit.frontend.detect import Frontend
 from garmentkit.frontend.image_io import load_image
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.paths import cache_dir
@@ -53,22 +55,23 @@ class RealImages:
                 ("inputs", "keypoints_uv", "visibility", "boundary", "boundary_valid")}
 
     @classmethod
-    def from_folder(cls, folder: Path, bundle: GarmentBundle, cfg, resolution: int, progress: bool = True) -> "RealImages":
+    def from_folder(cls, folder: Path, bundle: GarmentBundle, frontend: Callable[[], Frontend], detect: DetectConfig,
+                    resolution: int, progress: bool = True) -> "RealImages":
+        """The usable photos of ``folder``; ``detect`` is the section ``frontend()`` was built with (it keys the cache)."""
         folder = Path(folder)
         if not folder.is_dir():
             raise InputError(f"train.real_images: {folder} is not a folder")
         paths = sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
         if not paths:
             raise InputError(f"train.real_images: no images ({', '.join(IMAGE_SUFFIXES)}) in {folder}")
-        frontend, items, skipped = None, [], []
-        key = json.dumps([list(bundle.spec.segmentation_classes), OmegaConf.to_container(cfg.detect), resolution, source_version(body2d), source_version(photo)])
+        items, skipped = [], []
+        key = json.dumps([list(bundle.spec.segmentation_classes), asdict(detect), resolution, source_version(body2d), source_version(photo)])
         for path in tqdm(paths, desc="real photos", unit="photo", disable=not progress, dynamic_ncols=True):
             digest = hashlib.sha256(path.read_bytes() + key.encode()).hexdigest()[:24]
             cached = cache_dir() / "real" / f"{digest}.npz"
             if not cached.is_file():
-                frontend = frontend or build_frontend(cfg)
                 try:
-                    arrays = _detect(frontend, path, bundle, resolution)
+                    arrays = _detect(frontend(), path, bundle, resolution)
                 except InputError as exc:
                     skipped.append(f"{path.name}: {exc}")
                     continue
