@@ -1,38 +1,139 @@
-"""The Python API (the CLI uses it too): ``load_garment``, ``detect`` and ``retarget``.
+"""The Python API (the CLI's photo path uses it too): ``load``, ``retarget``, ``detect``, ``load_garment``.
 
     import garmentkit
-    result = garmentkit.retarget("photo.jpg", garment="tshirt")
-    result.vertices, result.photo_camera, result.after   # mesh, camera in photo pixels, losses
+    fitter = garmentkit.load("tshirt")            # garment, checkpoint and front end, loaded once
+    fit = fitter("photo.jpg")                     # detect -> CRNet -> refinement: a ``Fit``
+    fit.mesh                                      # trimesh.Trimesh in the photo's camera frame (metres)
+    fit.camera.project(fit.vertices)              # photo pixels of the canonical vertices
+    fit.save("out/")                              # the folder `garmentkit retarget photo.jpg` writes
+
+``garmentkit.retarget(photo, garment=...)`` is ``load(garment)(photo)`` for a single photo. See
+``docs/python.md``.
 """
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import trimesh
 
 from garmentkit.components import build_frontend, load_garment, retargeter
 from garmentkit.config import load_config
+from garmentkit.config_schema import GarmentkitConfig
 from garmentkit.frontend.detect import DetectionResult
 from garmentkit.frontend.image_io import load_image
-from garmentkit.retarget.retargeter import Retargeted
+from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.retargeting.export import clothing_found, export, fit_warnings
+from garmentkit.retargeting.photo_camera import PhotoCamera
+from garmentkit.retargeting.retargeter import Retargeted, Retargeter
 
-__all__ = ["detect", "load_garment", "retarget"]
+__all__ = ["Fit", "Fitter", "detect", "load", "load_garment", "retarget"]
+
+Image = np.ndarray | str | Path
 
 
-def _image(image: np.ndarray | str | Path) -> np.ndarray:
+def _image(image: Image) -> np.ndarray:
     return load_image(Path(image)) if isinstance(image, (str, Path)) else np.asarray(image)
 
 
-def detect(image: np.ndarray | str | Path, garment: str = "tshirt", overrides: Sequence[str] = ()) -> DetectionResult:
+@dataclass
+class Fit:
+    """One photo's fitted garment.
+
+    ``mesh``: the garment as a ``trimesh.Trimesh`` in the photo's camera frame (OpenGL axes: x right,
+    y up, z towards the viewer; metres), as ``garment.obj`` is written. ``camera``: the photo's
+    orthographic camera (``PhotoCamera``: ``pixel = focal * (rotation @ X)[:2] + principal`` for a
+    canonical point ``X``; ``camera.as_json()`` is ``camera.json``). ``vertices``: the fitted garment
+    in the canonical body frame (template + ΔM). ``before`` / ``after``: ``L_c`` / ``L_d`` in % of
+    the crop before and after refinement. ``warnings``: what to check before trusting it (as in
+    ``result.json``). ``retargeted``: everything the fit produced (detection, CRNet's own output).
+    """
+
+    retargeted: Retargeted
+    config: GarmentkitConfig
+
+    @property
+    def bundle(self) -> GarmentBundle:
+        return self.retargeted.bundle
+
+    @property
+    def camera(self) -> PhotoCamera:
+        return self.retargeted.photo_camera
+
+    @property
+    def vertices(self) -> np.ndarray:
+        return self.retargeted.vertices
+
+    @property
+    def mesh(self) -> trimesh.Trimesh:
+        return trimesh.Trimesh(self.camera.to_mesh_frame(self.vertices), self.bundle.faces, process=False)
+
+    @property
+    def before(self) -> dict[str, float]:
+        return self.retargeted.before
+
+    @property
+    def after(self) -> dict[str, float]:
+        return self.retargeted.after
+
+    @property
+    def warnings(self) -> list[str]:
+        state = self.retargeted.state()
+        return fit_warnings(state.measures, self.config.export, clothing_found(state))
+
+    def save(self, folder: str | Path, texture: str | Path | None = None) -> Path:
+        """Write the folder ``garmentkit retarget`` writes (mesh, camera, masks, pictures, result.json)
+        into ``folder``, re-textured with the image ``texture`` if given; the folder."""
+        done = export(self.retargeted.state(), self.bundle, self.config.export, self.config.loss, Path(folder),
+                      Path(texture) if texture is not None else None)
+        return done.folder
+
+
+class Fitter:
+    """A garment with its checkpoint and the front end, loaded once (``load``): call it on each photo
+    or video frame. ``previous=`` (the last frame's ``Fit``) follows its person and warm-starts the
+    refinement, as ``garmentkit retarget CLIP`` does."""
+
+    def __init__(self, config: GarmentkitConfig, checkpoint: str | Path | None = None, refine: bool = True) -> None:
+        self.config = config
+        self.refine = refine
+        self.retargeter: Retargeter = retargeter(config, Path(checkpoint) if checkpoint else None)
+
+    @property
+    def bundle(self) -> GarmentBundle:
+        return self.retargeter.bundle
+
+    @property
+    def checkpoint(self) -> Path:
+        return self.retargeter.checkpoint
+
+    def __call__(self, image: Image, mask: np.ndarray | None = None, person: int | None = None,
+                 box: Sequence[float] | None = None, previous: Fit | None = None) -> Fit:
+        """Fit the garment to the person in ``image`` (a path or an (H, W, 3) uint8 RGB array).
+        ``mask``: your (H, W) bool clothing mask; ``person`` (0 = largest) or ``box`` (x0, y0, x1,
+        y1 photo pixels) picks a person."""
+        last = previous.retargeted if previous is not None else None
+        return Fit(self.retargeter.run(_image(image), mask, person, box, self.refine, last), self.config)
+
+
+def load(garment: str | None = "tshirt", *, refine: bool = True, checkpoint: str | Path | None = None,
+         overrides: Sequence[str] = ()) -> Fitter:
+    """A ``Fitter`` for ``garment`` (None: the config's ``garment=``); ``refine=False`` keeps
+    CRNet's feed-forward result; ``checkpoint``: another trained run; ``overrides``: config
+    ``key=value`` strings (e.g. ``refine.time_budget_s=5``)."""
+    named = [f"garment={garment}"] if garment is not None else []
+    return Fitter(load_config([*named, *overrides]), checkpoint, refine)
+
+
+def retarget(image: Image, garment: str = "tshirt", *, refine: bool = True, mask: np.ndarray | None = None,
+             person: int | None = None, box: Sequence[float] | None = None, checkpoint: str | Path | None = None,
+             overrides: Sequence[str] = ()) -> Fit:
+    """Fit ``garment`` to the person in one photo; for many photos, ``load`` once and call the fitter."""
+    return load(garment, refine=refine, checkpoint=checkpoint, overrides=overrides)(image, mask, person, box)
+
+
+def detect(image: Image, garment: str = "tshirt", overrides: Sequence[str] = ()) -> DetectionResult:
     """The front end on a photo (path or (H, W, 3) uint8 RGB) for ``garment``'s clothing classes."""
     cfg = load_config([f"garment={garment}", *overrides])
     return build_frontend(cfg).run(_image(image), load_garment(garment).spec.segmentation_classes)
-
-
-def retarget(image: np.ndarray | str | Path, garment: str = "tshirt", *, refine: bool = True, mask: np.ndarray | None = None,
-             person: int | None = None, box: Sequence[float] | None = None, checkpoint: str | Path | None = None,
-             overrides: Sequence[str] = ()) -> Retargeted:
-    """Fit ``garment`` to the person in ``image``: detect, CRNet, online refinement (unless
-    ``refine=False``). ``mask``: your (H, W) bool clothing mask; ``person`` / ``box`` pick a person."""
-    cfg = load_config([f"garment={garment}", *overrides])
-    return retargeter(cfg, Path(checkpoint) if checkpoint else None).run(_image(image), mask, person, box, refine)

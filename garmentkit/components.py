@@ -16,7 +16,7 @@ from garmentkit.frontend.config import DetectConfig
 from garmentkit.frontend.detect import Frontend
 from garmentkit.garment.bundle import GarmentBundle, load_bundle
 from garmentkit.plugins.registry import component, garment_path
-from garmentkit.retarget.retargeter import Retargeter
+from garmentkit.retargeting.retargeter import Retargeter
 from garmentkit.stages import Stage, StageContext
 from garmentkit.synth.sample import SampleGenerator
 

@@ -16,7 +16,7 @@ from garmentkit.evaluate.config import EvaluateConfig
 from garmentkit.frontend.config import DetectConfig
 from garmentkit.garment.config import AddGarmentConfig, GarmentBuildConfig
 from garmentkit.model.config import LossConfig, ModelConfig
-from garmentkit.retarget.config import ExportConfig, RefineConfig, VideoConfig
+from garmentkit.retargeting.config import ExportConfig, RefineConfig, VideoConfig
 from garmentkit.synth.config import SynthConfig
 from garmentkit.train.config import TrainConfig
 

@@ -1,9 +1,11 @@
 """Speed of ``retarget`` on this CPU: CRNet forward, the whole retarget of a photo in-process
 (detection, CRNet, refinement; export timed apart), as a fresh ``garmentkit retarget`` process,
-and with ``--clip`` the frames per second of a video, refined and feed-forward.
+and with ``--clip`` the frames per second of a video, refined and feed-forward. ``--api``: the Python
+API's ``garmentkit.load`` once, then ``fitter(photo)`` on each photo path (the first call, then the
+second and later ones).
 
 Usage: ``.venv/bin/python scripts/benchmark_retarget.py [PHOTO ...] [--garment tshirt] [--repeats 3]
-[--clip CLIP.mp4 [--frames 30]]`` (default photo: the embedded astronaut). Reports medians and the
+[--clip CLIP.mp4 [--frames 30]] [--api]`` (default photo: the embedded astronaut). Reports medians and the
 load average (the machine may be shared: run it when it is quiet).
 """
 
@@ -22,11 +24,11 @@ from garmentkit.config import load_config
 from garmentkit.frontend.image_io import load_image
 from garmentkit.paths import ASSETS_DIR
 from garmentkit.photo import as_batch, photo_arrays
-from garmentkit.retarget.config import ExportConfig, VideoConfig
-from garmentkit.retarget.export import export
+from garmentkit.retargeting.config import ExportConfig, VideoConfig
+from garmentkit.retargeting.export import export
 from garmentkit.components import retargeter as load_retargeter
-from garmentkit.retarget.retargeter import Retargeter
-from garmentkit.retarget.video import Clip, VideoOptions, retarget_video
+from garmentkit.retargeting.retargeter import Retargeter
+from garmentkit.retargeting.video import Clip, VideoOptions, retarget_video
 
 
 def crnet_forward_ms(retargeter: Retargeter, photo) -> float:
@@ -59,6 +61,28 @@ def video_speed(retargeter: Retargeter, clip_path: Path, frames: int) -> None:
               f"L_c {b['Lc_pct']:.2f} -> {a['Lc_pct']:.2f} %, L_d {b['Ld_pct']:.2f} -> {a['Ld_pct']:.2f} %; detection passes {passes}")
 
 
+def api_speed(photos: list[Path], garment: str, overrides: list[str]) -> None:
+    """``garmentkit.load`` and the first ``fitter(photo)``, then each photo again: seconds per photo."""
+    import garmentkit
+
+    tick = time.perf_counter()
+    fitter = garmentkit.load(garment, overrides=overrides)
+    loaded = time.perf_counter() - tick
+    tick = time.perf_counter()
+    fitter(photos[0])
+    first = time.perf_counter() - tick
+    later = []
+    for photo in photos:
+        tick = time.perf_counter()
+        fit = fitter(photo)
+        later.append(time.perf_counter() - tick)
+        print(f"  {photo.name}: {later[-1]:.2f} s (refine {fit.retargeted.seconds.get('refine', 0.0):.2f} s, "
+              f"iterations {'/'.join(map(str, fit.retargeted.iterations))})")
+    print(f"python API: load {loaded:.2f} s, first photo {first:.2f} s; later photos {statistics.median(later):.2f} s median, "
+          f"{max(later):.2f} s max over {len(later)} (detect + CRNet + refine, refinement on)")
+    print(f"load average: {os.getloadavg()[0]:.2f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("photos", nargs="*", type=Path, default=[ASSETS_DIR / "astronaut.jpg"])
@@ -68,7 +92,10 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=30, help="frames of --clip to retarget")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a config override (repeatable)")
     parser.add_argument("--video-only", action="store_true", help="time only --clip")
+    parser.add_argument("--api", action="store_true", help="time only the Python API (load once, then each photo)")
     args = parser.parse_args()
+    if args.api:
+        return api_speed(args.photos, args.garment, args.set)
     retargeter = load_retargeter(load_config([f"garment={args.garment}", *args.set]))
     if args.clip is not None:
         retargeter.run(load_image(args.photos[0]))  # warm-up

@@ -13,8 +13,8 @@ from pathlib import Path
 from garmentkit.config import load_config
 from garmentkit.errors import InputError
 from garmentkit.frontend.image_io import load_image
-from garmentkit.retarget.config import ExportConfig
-from garmentkit.retarget.export import export
+from garmentkit.retargeting.config import ExportConfig
+from garmentkit.retargeting.export import export
 from garmentkit.components import retargeter as load_retargeter
 from garmentkit.train.real import IMAGE_SUFFIXES
 

@@ -40,7 +40,7 @@ LAYERS: list[tuple[str, set[str]]] = [
     ("data", {"data"}),
     ("photo", {"photo"}),
     ("train", {"train"}),
-    ("evaluate/retarget", {"evaluate", "retarget"}),
+    ("evaluate/retargeting", {"evaluate", "retargeting"}),
     ("seam", {"seam"}),
     ("benchmark", {"benchmark"}),
     ("config", {"config_schema", "config"}),

@@ -16,7 +16,7 @@ from garmentkit.components import build_frontend, load_garment, sample_generator
 from garmentkit.config import load_config
 from garmentkit.errors import ConfigError
 from garmentkit.frontend.crop import CropTransform
-from garmentkit.retarget.photo_camera import PhotoCamera
+from garmentkit.retargeting.photo_camera import PhotoCamera
 from garmentkit.seam.photos import render_photo
 
 from conftest import SHARED

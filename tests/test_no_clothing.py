@@ -21,9 +21,9 @@ from garmentkit.frontend.image_io import load_image
 from garmentkit.model.config import LossConfig
 from garmentkit.model.photo_losses import PhotoLosses, PhotoTargets
 from garmentkit.photo import has_clothing, photo_arrays
-from garmentkit.retarget.export import NO_CLOTHING_WARNING, export
-from garmentkit.retarget.refine import PhaseWeights, PhotoFit, Refiner
-from garmentkit.retarget.video import _record, clip_warnings
+from garmentkit.retargeting.export import NO_CLOTHING_WARNING, export
+from garmentkit.retargeting.refine import PhaseWeights, PhotoFit, Refiner
+from garmentkit.retargeting.video import _record, clip_warnings
 
 ASTRONAUT = Path(__file__).resolve().parents[1] / "garmentkit" / "assets" / "astronaut.jpg"
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata-masks"
@@ -34,13 +34,11 @@ NO_CLOTHING_PHOTO = "ccp_0279.jpg"
 
 @pytest.fixture(scope="module")
 def bare(tmp_path_factory):
-    """The astronaut retargeted as a T-shirt through the Python API with an all-False clothing mask
-    (``garmentkit.api.retarget``: once a ``garmentkit.retarget.*`` module is imported, the name
-    ``garmentkit.retarget`` is that subpackage, not the function)."""
+    """The astronaut retargeted as a T-shirt through the Python API with an all-False clothing mask."""
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("GARMENTKIT_HOME", str(tmp_path_factory.mktemp("home")))
         image = load_image(ASTRONAUT)
-        return retarget(image, "tshirt", mask=np.zeros(image.shape[:2], bool), overrides=["refine.time_budget_s=10"])
+        return retarget(image, "tshirt", mask=np.zeros(image.shape[:2], bool), overrides=["refine.time_budget_s=10"]).retargeted
 
 
 def test_an_empty_clothing_mask_retargets_with_the_contacts_alone_and_warns_in_result_json(bare, tmp_path):

@@ -1,4 +1,4 @@
-"""Online refinement (``garmentkit.retarget.refine``) on the embedded astronaut photo with the
+"""Online refinement (``garmentkit.retargeting.refine``) on the embedded astronaut photo with the
 shipped T-shirt checkpoint: it lowers L_c within its caps and keeps the garment's edges, it leaves
 the prediction alone when disabled, and the containment term pulls a garment that sticks out of the
 person mask back in."""
@@ -17,8 +17,8 @@ from garmentkit.config import load_config
 from garmentkit.errors import ConfigError
 from garmentkit.frontend.image_io import load_image
 from garmentkit.photo import as_batch, outside_distance, photo_arrays
-from garmentkit.retarget.refine import Refiner
-from garmentkit.retarget.retargeter import Retargeter
+from garmentkit.retargeting.refine import Refiner
+from garmentkit.retargeting.retargeter import Retargeter
 
 ASTRONAUT = Path(__file__).resolve().parents[1] / "garmentkit" / "assets" / "astronaut.jpg"
 

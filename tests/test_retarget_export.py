@@ -20,11 +20,11 @@ from garmentkit.config import load_config
 from garmentkit.errors import InputError
 from garmentkit.frontend.crop import CropTransform
 from garmentkit.model.config import LossConfig
-from garmentkit.retarget import retargeter
-from garmentkit.retarget.config import ExportConfig
-from garmentkit.retarget.diagnostic import PANEL, drawn_contacts
-from garmentkit.retarget.export import export
-from garmentkit.retarget.result import RetargetState
+from garmentkit.retargeting import retargeter
+from garmentkit.retargeting.config import ExportConfig
+from garmentkit.retargeting.diagnostic import PANEL, drawn_contacts
+from garmentkit.retargeting.export import export
+from garmentkit.retargeting.result import RetargetState
 
 SIZE = 256
 

@@ -11,8 +11,8 @@ import pytest
 from garmentkit.components import retargeter as load_retargeter
 from garmentkit.config import load_config
 from garmentkit.frontend.image_io import load_image
-from garmentkit.retarget.config import ExportConfig
-from garmentkit.retarget.export import export
+from garmentkit.retargeting.config import ExportConfig
+from garmentkit.retargeting.export import export
 
 pytestmark = pytest.mark.slow
 

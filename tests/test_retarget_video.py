@@ -14,7 +14,7 @@ import pytest
 import torch
 
 from garmentkit.metrics import temporal_stability
-from garmentkit.retarget.video import count_frames, stability
+from garmentkit.retargeting.video import count_frames, stability
 
 DANCE = Path(__file__).resolve().parents[2] / "shared" / "realdata-train" / "video" / "musepose_dance.mp4"
 CLIP_FRAMES = 6

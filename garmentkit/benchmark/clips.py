@@ -24,8 +24,8 @@ from garmentkit.benchmark.methods import REFINED
 from garmentkit.benchmark.results import MethodStore
 from garmentkit.camera import Camera
 from garmentkit.errors import InputError
-from garmentkit.retarget.retargeter import Retargeter
-from garmentkit.retarget.video import Clip, stability
+from garmentkit.retargeting.retargeter import Retargeter
+from garmentkit.retargeting.video import Clip, stability
 from garmentkit.seam.photos import Look, draw_person
 from garmentkit.synth.sample import SampleGenerator
 

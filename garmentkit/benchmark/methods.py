@@ -20,15 +20,16 @@ from garmentkit.benchmark.config import BenchmarkConfig
 from garmentkit.config_checks import updated
 from garmentkit.errors import InputError
 from garmentkit.frontend.detect import DetectionResult
-from garmentkit.retarget.retargeter import Retargeter
+from garmentkit.retargeting.retargeter import Retargeter
 from garmentkit.stages import StageContext
 from garmentkit.synth.sample import SampleGenerator
 from garmentkit.train.checkpoint import find_checkpoint
 
 REFINED = "+refine"
 #: Part of every result's key: raise it when a method's code changes what it returns, so stored
-#: results of the old code are not reused (2: the photo's edge is no silhouette for L_d and the fit).
-METHODS_VERSION = 2
+#: results of the old code are not reused (2: the photo's edge is no silhouette for L_d and the fit;
+#: 3: refinement's Adam steps fused, numerically a little different).
+METHODS_VERSION = 3
 BODY_FIT_ROWS = ("bodyfit", "bodyfit+clothing")
 
 

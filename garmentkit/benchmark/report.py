@@ -4,7 +4,7 @@ import numpy as np
 
 from garmentkit.benchmark.results import StoredResult
 from garmentkit.garment.bundle import GarmentBundle
-from garmentkit.retarget.drawing import overlay, render_in_photo
+from garmentkit.retargeting.drawing import overlay, render_in_photo
 
 #: Measures of each table: key, column title, digits.
 SYNTHETIC_MEASURES = (("error_2d_pct", "2D error %", 2), ("vertex_error_mm", "3D error mm", 1), ("silhouette_iou", "silhouette IoU", 3),

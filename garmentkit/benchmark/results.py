@@ -14,7 +14,7 @@ import numpy as np
 
 from garmentkit.atomic import write_atomic, write_text_atomic
 from garmentkit.frontend.crop import CropTransform
-from garmentkit.retarget.photo_camera import PhotoCamera
+from garmentkit.retargeting.photo_camera import PhotoCamera
 from garmentkit.synth.dataset_plan import config_hash
 
 

@@ -31,8 +31,8 @@ from garmentkit.garment.cutting import undirected_edges
 from garmentkit.geometry import MeshQuery
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.render.raycast import Mesh, Scene
-from garmentkit.retarget.drawing import render_in_photo
-from garmentkit.retarget.photo_camera import PhotoCamera
+from garmentkit.retargeting.drawing import render_in_photo
+from garmentkit.retargeting.photo_camera import PhotoCamera
 
 SCORING_VERSION = 2
 #: Deeper than this inside the true body counts as penetration (metres).

@@ -20,9 +20,9 @@ from garmentkit.frontend.image_io import load_image
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.model.photo_losses import PhotoLosses, PhotoTargets
 from garmentkit.photo import as_batch, photo_arrays
-from garmentkit.retarget.drawing import render_in_photo
-from garmentkit.retarget.export import masks_measures
-from garmentkit.retarget.photo_camera import PhotoCamera
+from garmentkit.retargeting.drawing import render_in_photo
+from garmentkit.retargeting.export import masks_measures
+from garmentkit.retargeting.photo_camera import PhotoCamera
 from garmentkit.synth.dataset_plan import config_hash, dataset_key
 from garmentkit.synth.sample import SampleGenerator
 from garmentkit.train.real import IMAGE_SUFFIXES

@@ -57,12 +57,15 @@ def retarget(
     A video clip is retargeted frame by frame, each frame's refinement warm-started from the previous
     one's (`video.every`, `video.max_frames`): overlay.mp4, frames/NNNNN.obj, cameras.json, video.json.
     """
+    import json
+
     from tqdm import tqdm
 
-    from garmentkit.components import retargeter as load_retargeter
+    from garmentkit.api import Fitter
     from garmentkit.frontend.image_io import load_image, load_mask
-    from garmentkit.retarget.export import check_output_folder, export
-    from garmentkit.retarget.video import is_video
+    from garmentkit.retargeting.export import check_output_folder
+    from garmentkit.retargeting.result import RESULT_FILE
+    from garmentkit.retargeting.video import is_video
 
     photo, overrides = _split_image(image, list(overrides or []))
     if is_video(photo):
@@ -70,29 +73,29 @@ def retarget(
     cfg, user_box, folder = _settings(overrides, person, box, photo.stem, out)
     check_output_folder(folder)
     tick = time.perf_counter()
-    retargeter = load_retargeter(cfg, checkpoint)
+    fitter = Fitter(cfg, checkpoint, refine=not no_refine)
     loaded = time.perf_counter() - tick
     rgb = load_image(photo)
     user_mask = load_mask(mask, rgb.shape[:2]) if mask is not None else None
-    export_cfg = cfg.export
     with tqdm(total=2, desc="retarget", unit="step", leave=False, dynamic_ncols=True, disable=None) as bar:
         bar.set_postfix_str("detect, CRNet, refine")
-        result = retargeter.run(rgb, user_mask, person, user_box, refine=not no_refine)
+        fit = fitter(rgb, user_mask, person, user_box)
         bar.update()
         bar.set_postfix_str("export")
         tick = time.perf_counter()
-        done = export(result.state(), retargeter.bundle, export_cfg, retargeter.loss_cfg, folder, texture)
-        result.seconds["export"] = time.perf_counter() - tick
+        summary = json.loads((fit.save(folder, texture) / RESULT_FILE).read_text())
+        export_seconds = time.perf_counter() - tick
         bar.update()
+    result = fit.retargeted
     s = result.seconds
-    typer.echo(f"garment      {retargeter.bundle.name} (checkpoint {retargeter.checkpoint})")
+    typer.echo(f"garment      {fitter.bundle.name} (checkpoint {fitter.checkpoint})")
     typer.echo(f"time         load {_ms(loaded)}, detect {_ms(s['detect'])}, CRNet {_ms(s['crnet'])}, "
-               f"refine {_ms(s.get('refine', 0.0))} (iterations {'/'.join(map(str, result.iterations))}), export {_ms(s['export'])}")
+               f"refine {_ms(s.get('refine', 0.0))} (iterations {'/'.join(map(str, result.iterations))}), export {_ms(export_seconds)}")
     b, a = result.before, result.after
     typer.echo(f"L_c          {b['Lc_pct']:.2f} % -> {a['Lc_pct']:.2f} % of the crop; L_d {b['Ld_pct']:.2f} % -> {a['Ld_pct']:.2f} %")
-    sil = done.summary["measures"]["silhouette"]
+    sil = summary["measures"]["silhouette"]
     typer.echo(f"silhouette   IoU {sil['silhouette_iou']:.2f} with the clothing mask, {100 * sil['inside_person']:.0f} % inside the person")
-    for warning in done.summary["warnings"]:
+    for warning in summary["warnings"]:
         typer.echo(f"warning      {warning}")
     typer.echo(f"wrote        {folder} (overlay.png, garment.obj, garment.glb, camera.json, mask.png, views.png, diagnostic.png, result.json)")
 
@@ -103,8 +106,8 @@ def _retarget_video(clip_path: Path, overrides: list[str], out: Path | None, per
     from tqdm import tqdm
 
     from garmentkit.components import retargeter as load_retargeter
-    from garmentkit.retarget.export import load_texture
-    from garmentkit.retarget.video import Clip, VideoOptions, check_video_folder, retarget_video
+    from garmentkit.retargeting.export import load_texture
+    from garmentkit.retargeting.video import Clip, VideoOptions, check_video_folder, retarget_video
 
     if mask is not None:
         raise InputError("--mask is for photos; in a video the clothing is segmented in every frame")
@@ -153,8 +156,8 @@ def export_result(
 ) -> None:
     """Redo the export of a retarget result (e.g. with another texture or views), without the network."""
     from garmentkit.components import load_garment
-    from garmentkit.retarget.export import export
-    from garmentkit.retarget.result import RetargetState
+    from garmentkit.retargeting.export import export
+    from garmentkit.retargeting.result import RetargetState
 
     cfg = load_config(list(overrides or []))
     state = RetargetState.load(result)

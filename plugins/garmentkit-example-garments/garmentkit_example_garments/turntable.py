@@ -16,8 +16,8 @@ from tqdm import tqdm
 from garmentkit.atomic import write_atomic, write_png
 from garmentkit.errors import InputError
 from garmentkit.garment.bundle import GarmentBundle
-from garmentkit.retarget.drawing import view_strip
-from garmentkit.retarget.result import STATE_FILE, RetargetState
+from garmentkit.retargeting.drawing import view_strip
+from garmentkit.retargeting.result import STATE_FILE, RetargetState
 from garmentkit.stages import StageContext, StageResult
 from garmentkit_example_garments.config import TurntableConfig
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from garmentkit.errors import InputError
 from garmentkit.frontend.crop import CropTransform
-from garmentkit.retarget.photo_camera import PhotoCamera
+from garmentkit.retargeting.photo_camera import PhotoCamera
 
 STATE_FILE, PHOTO_FILE, RESULT_FILE = "state.npz", "photo.jpg", "result.json"
 PERSON_MASK_FILE, CLOTHING_MASK_FILE = "person_mask.png", "clothing_mask.png"

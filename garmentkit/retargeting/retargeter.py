@@ -17,9 +17,9 @@ from garmentkit.frontend.detect import DetectionResult, Frontend
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.model.photo_losses import PhotoTargets
 from garmentkit.photo import as_batch, outside_distance, photo_arrays
-from garmentkit.retarget.photo_camera import PhotoCamera
-from garmentkit.retarget.refine import Heads, Refiner
-from garmentkit.retarget.result import RetargetState
+from garmentkit.retargeting.photo_camera import PhotoCamera
+from garmentkit.retargeting.refine import Heads, Refiner
+from garmentkit.retargeting.result import RetargetState
 from garmentkit.train.checkpoint import find_checkpoint, load_checkpoint
 
 

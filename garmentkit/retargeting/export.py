@@ -25,10 +25,10 @@ from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.garment.uv import UVMap, read_texture, split_for_export, write_textured_obj
 from garmentkit.metrics import silhouette_iou
 from garmentkit.model.config import LossConfig
-from garmentkit.retarget.config import ExportConfig
-from garmentkit.retarget.diagnostic import diagnostic_image
-from garmentkit.retarget.drawing import drawn_size, overlay, render_in_photo, view_strip
-from garmentkit.retarget.result import RESULT_FILE, RetargetState
+from garmentkit.retargeting.config import ExportConfig
+from garmentkit.retargeting.diagnostic import diagnostic_image
+from garmentkit.retargeting.drawing import drawn_size, overlay, render_in_photo, view_strip
+from garmentkit.retargeting.result import RESULT_FILE, RetargetState
 
 
 @dataclass

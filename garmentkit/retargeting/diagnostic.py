@@ -11,7 +11,7 @@ from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.model.losses import ContactRegions, contact_loss
 from garmentkit.model.config import LossConfig
 from garmentkit.render.raycast import Mesh, Scene, weak_perspective_rays
-from garmentkit.retarget.result import RetargetState
+from garmentkit.retargeting.result import RetargetState
 
 PANEL = 384
 CLOTHING, GARMENT, ANCHOR, CENTROID = (60, 200, 60), (255, 120, 30), (40, 40, 255), (255, 255, 0)

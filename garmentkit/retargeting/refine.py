@@ -25,7 +25,7 @@ from garmentkit.garment.cutting import undirected_edges
 from garmentkit.model.config import LossConfig
 from garmentkit.model.crnet import CRNet
 from garmentkit.model.photo_losses import PhotoLosses, PhotoTargets
-from garmentkit.retarget.config import RefineConfig
+from garmentkit.retargeting.config import RefineConfig
 
 @dataclass
 class Heads:
@@ -105,7 +105,7 @@ def _warm_up_optimizer() -> None:
     """Take one Adam step on a dummy tensor: torch imports its optimizer machinery (about a
     second, sympy among it) on first use, which belongs to loading, not to a photo's time budget."""
     weight = torch.zeros(1, requires_grad=True)
-    optimizer = torch.optim.Adam([weight], foreach=True)
+    optimizer = torch.optim.Adam([weight], fused=True)
     weight.square().sum().backward()
     optimizer.step()
 
@@ -223,7 +223,8 @@ class Refiner:
         modules = [module for module, _ in groups]
         for module in (heads.deformation, heads.camera):
             module.requires_grad_(any(module is m for m in modules))
-        optimizer = torch.optim.Adam([{"params": list(m.parameters()), "lr": lr} for m, lr in groups], foreach=True)
+        # fused: one kernel for all the heads' weights, 8x faster a step than foreach on this CPU (0.34 vs 2.7 ms)
+        optimizer = torch.optim.Adam([{"params": list(m.parameters()), "lr": lr} for m, lr in groups], fused=True)
         history: list[float] = []
         best, best_state = float("inf"), None
         for step in range(cap):

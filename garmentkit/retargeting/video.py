@@ -31,11 +31,11 @@ import trimesh
 from garmentkit.atomic import write_folder_atomic
 from garmentkit.errors import GarmentkitError, InputError
 from garmentkit.metrics import temporal_stability
-from garmentkit.retarget.config import VideoConfig
-from garmentkit.retarget.drawing import overlay, render_in_photo
+from garmentkit.retargeting.config import VideoConfig
+from garmentkit.retargeting.drawing import overlay, render_in_photo
 from garmentkit.photo import has_clothing
-from garmentkit.retarget.export import NO_CLOTHING_WARNING, check_output_folder
-from garmentkit.retarget.retargeter import Retargeted, Retargeter
+from garmentkit.retargeting.export import NO_CLOTHING_WARNING, check_output_folder
+from garmentkit.retargeting.retargeter import Retargeted, Retargeter
 
 VIDEO_SUFFIXES = frozenset({".mp4", ".avi", ".mov", ".mkv", ".webm"})
 OVERLAY_FILE, SUMMARY_FILE, CAMERAS_FILE, FRAMES_DIR = "overlay.mp4", "video.json", "cameras.json", "frames"

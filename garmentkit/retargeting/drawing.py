@@ -14,7 +14,7 @@ from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.garment.preview import GARMENT_COLOR
 from garmentkit.render.raycast import Hits, Light, Mesh, Scene, render
 from garmentkit.garment.texturing import screen_texture, texture_colors
-from garmentkit.retarget.photo_camera import PhotoCamera
+from garmentkit.retargeting.photo_camera import PhotoCamera
 
 #: Longest side of the pictures drawn over a photo (larger photos are drawn smaller, masks upscaled).
 MAX_DRAWN_SIDE = 1280
