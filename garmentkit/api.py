@@ -52,30 +52,20 @@ class Fit:
 
     retargeted: Retargeted
     config: GarmentkitConfig
+    bundle: GarmentBundle
+    camera: PhotoCamera
+    vertices: np.ndarray
+    before: dict[str, float]
+    after: dict[str, float]
 
-    @property
-    def bundle(self) -> GarmentBundle:
-        return self.retargeted.bundle
-
-    @property
-    def camera(self) -> PhotoCamera:
-        return self.retargeted.photo_camera
-
-    @property
-    def vertices(self) -> np.ndarray:
-        return self.retargeted.vertices
+    @classmethod
+    def of(cls, retargeted: Retargeted, config: GarmentkitConfig) -> "Fit":
+        r = retargeted
+        return cls(r, config, r.bundle, r.photo_camera, r.vertices, r.before, r.after)
 
     @property
     def mesh(self) -> trimesh.Trimesh:
         return trimesh.Trimesh(self.camera.to_mesh_frame(self.vertices), self.bundle.faces, process=False)
-
-    @property
-    def before(self) -> dict[str, float]:
-        return self.retargeted.before
-
-    @property
-    def after(self) -> dict[str, float]:
-        return self.retargeted.after
 
     @property
     def warnings(self) -> list[str]:
@@ -99,14 +89,8 @@ class Fitter:
         self.config = config
         self.refine = refine
         self.retargeter: Retargeter = retargeter(config, Path(checkpoint) if checkpoint else None)
-
-    @property
-    def bundle(self) -> GarmentBundle:
-        return self.retargeter.bundle
-
-    @property
-    def checkpoint(self) -> Path:
-        return self.retargeter.checkpoint
+        self.bundle: GarmentBundle = self.retargeter.bundle
+        self.checkpoint: Path = self.retargeter.checkpoint
 
     def __call__(self, image: Image, mask: np.ndarray | None = None, person: int | None = None,
                  box: Sequence[float] | None = None, previous: Fit | None = None) -> Fit:
@@ -114,7 +98,7 @@ class Fitter:
         ``mask``: your (H, W) bool clothing mask; ``person`` (0 = largest) or ``box`` (x0, y0, x1,
         y1 photo pixels) picks a person."""
         last = previous.retargeted if previous is not None else None
-        return Fit(self.retargeter.run(_image(image), mask, person, box, self.refine, last), self.config)
+        return Fit.of(self.retargeter.run(_image(image), mask, person, box, self.refine, last), self.config)
 
 
 def load(garment: str | None = "tshirt", *, refine: bool = True, checkpoint: str | Path | None = None,
