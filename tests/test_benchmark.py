@@ -1,6 +1,8 @@
 """The benchmark: truth scoring, the body-fit baseline, and the stage (table, figure, resume)."""
 
 import json
+import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -108,12 +110,28 @@ def test_the_body_fit_finds_the_rendered_body(generator):
         assert scores["error_2d_pct"] < min(4.5, 0.75 * template["error_2d_pct"]) and scores["silhouette_iou"] > 0.7 and np.isfinite(seconds) and seconds >= 0
 
 
+def annotated_folder(folder: Path, names: list[str]) -> Path:
+    """Some photos of ../shared/realdata-masks with their masks and labels (test data, copied to ``folder``)."""
+    source = SHARED / "realdata-masks"
+    folder.mkdir(parents=True)
+    for name in names:
+        for suffix in (".jpg", "_garment.png", "_person.png"):
+            shutil.copyfile(source / f"{name}{suffix}", folder / f"{name}{suffix}")
+    labels = json.loads((source / "labels.json").read_text())
+    (folder / "labels.json").write_text(json.dumps({name: labels[name] for name in names}))
+    return folder
+
+
 @pytest.mark.slow
 def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
     overrides = ["garment=tshirt", f"benchmark.dir={tmp_path}", "benchmark.num_images=2", "benchmark.size=320",
                  "benchmark.cloth.seconds=0.2", "benchmark.methods=[bodyfit,bodyfit+clothing,crnet-synthetic,crnet-synthetic+refine]",
                  "benchmark.bodyfit.pose_iterations=40", "benchmark.bodyfit.silhouette_iterations=20", "refine.iterations=[5,5,5]",
                  "benchmark.clips=1", "benchmark.clip_frames=4"]
+    annotated = (SHARED / "realdata-masks").is_dir()
+    if annotated:  # two T-shirt photos and a sleeveless one, which the T-shirt's table leaves out
+        folder = annotated_folder(tmp_path / "annotated", ["ccp_0015", "ccp_0049", "ccp_0019"])
+        overrides.append(f"benchmark.annotated_photos={folder}")
     cfg = load_config(overrides)
     result = BenchmarkStage(stage_context(cfg, progress=False)).run(load_garment("tshirt"))
     report = json.loads((result.folder / "benchmark.json").read_text())
@@ -132,6 +150,13 @@ def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
     assert list(clip) == ["crnet-synthetic", "crnet-synthetic+refine"]
     assert all(row["retargeted"] >= 3 and row["stability"] >= 1.0 for row in clip.values())
     assert "Temporal stability" in table and "| rendered-00 |" in table
+    if annotated:  # scored against the human masks, per method
+        assert list(report["annotated"]) == list(rows)
+        for entry in report["annotated"].values():
+            assert entry["photos"] == 2 and entry["detected"] == 2
+            assert all(0 < entry[k]["mean"] <= 1 for k in ("garment_iou", "precision", "recall", "inside_person", "clothing_mask_iou"))
+        assert "human-annotated garment and person masks" in table and "| precision |" in table
+        assert (result.folder / "benchmark_annotated.png").is_file()
 
     # a rerun redoes nothing finished: no method runs; a lost result (a kill mid-photo) is redone alone
     def refuse(self, methods, image, detection):

@@ -100,6 +100,8 @@ class BenchmarkConfig:
     # refinement runs to its iteration caps here, so results do not depend on the CPU's speed
     refine_time_budget_s: float = 60.0
     real_photos: str = ""  # a folder of real photos for the second table (no ground truth), e.g. ../shared/realdata
+    # real photos with human garment/person masks (benchmark.annotated), e.g. ../shared/realdata-masks
+    annotated_photos: str = ""
     figure_photos: int = 4  # rows of the Fig. 7-like figure
     clips: int = 3  # rendered motion clips for temporal stability (Eq. 9)
     clip_frames: int = 30  # frames per clip (and the most taken from real_clip)

@@ -10,6 +10,8 @@ from garmentkit.retargeting.drawing import overlay, render_in_photo
 SYNTHETIC_MEASURES = (("error_2d_pct", "2D error %", 2), ("vertex_error_mm", "3D error mm", 1), ("silhouette_iou", "silhouette IoU", 3),
                       ("penetration_pct", "in body %", 1), ("edge_change_pct", "edge change %", 1))
 REAL_MEASURES = (("Lc_px256", "L_c px (256 crop)", 2), ("clothing_iou", "IoU clothing mask", 3), ("inside_person", "inside person", 3))
+ANNOTATED_MEASURES = (("garment_iou", "garment IoU", 3), ("precision", "precision", 3), ("recall", "recall", 3),
+                      ("inside_person", "inside person", 3), ("clothing_mask_iou", "front-end clothing IoU", 3))
 FIGURE_ROW_PX = 256
 
 
@@ -40,14 +42,15 @@ def markdown_table(summary: dict[str, dict], measures, title: str) -> str:
 
 
 def figure(images: list[np.ndarray], results: list[dict[str, StoredResult]], bundle: GarmentBundle,
-           boxes: list[tuple[int, int, int, int]]) -> np.ndarray:
+           boxes: list[tuple[int, int, int, int]], outlines: list[np.ndarray] | None = None) -> np.ndarray:
     """RGB grid (Fig. 7): per photo the photo, then each garment of ``results`` (the truth first)
     over it, each panel the photo's ``box`` (x0, y0, x1, y1: around the person) fitted into a
-    ``FIGURE_ROW_PX`` square; a header names the columns."""
+    ``FIGURE_ROW_PX`` square; a header names the columns. ``outlines``: a (H, W) bool mask per photo
+    (e.g. the human-annotated garment) drawn as a magenta outline on every panel."""
     import cv2
 
     side, rows = FIGURE_ROW_PX, []
-    for image, row, (x0, y0, x1, y1) in zip(images, results, boxes):
+    for index, (image, row, (x0, y0, x1, y1)) in enumerate(zip(images, results, boxes)):
         height, width = image.shape[:2]
         scale = side / max(x1 - x0, y1 - y0)
         size = (max(1, round(width * scale)), max(1, round(height * scale)))
@@ -56,6 +59,10 @@ def figure(images: list[np.ndarray], results: list[dict[str, StoredResult]], bun
         for stored in row.values():
             garment, mask = render_in_photo(stored.vertices, bundle, stored.camera, size)
             panels.append(overlay(image, garment, mask, 0.75)[window])
+        if outlines is not None:
+            outline = cv2.resize(outlines[index].astype(np.uint8), size, interpolation=cv2.INTER_NEAREST)[window]
+            contours, _ = cv2.findContours(np.ascontiguousarray(outline), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+            panels = [cv2.drawContours(np.ascontiguousarray(p), contours, -1, (255, 0, 255), 2, cv2.LINE_AA) for p in panels]
         rows.append(np.concatenate([np.pad(p, ((0, side - p.shape[0]), (0, side - p.shape[1]), (0, 0)), constant_values=255)
                                     for p in panels], axis=1))
     grid = np.concatenate(rows)

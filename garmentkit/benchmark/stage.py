@@ -15,10 +15,11 @@ import cv2
 from tqdm import tqdm
 
 from garmentkit.atomic import write_png, write_text_atomic
+from garmentkit.benchmark.annotated import AnnotatedSource
 from garmentkit.benchmark.clips import measure_stability
 from garmentkit.benchmark.config import BenchmarkConfig
 from garmentkit.benchmark.methods import REFINED, Methods
-from garmentkit.benchmark.report import (REAL_MEASURES, SYNTHETIC_MEASURES, figure, markdown_table, person_box, speed_line,
+from garmentkit.benchmark.report import (ANNOTATED_MEASURES, REAL_MEASURES, SYNTHETIC_MEASURES, figure, markdown_table, person_box, speed_line,
                                          stability_table, summarise)
 from garmentkit.benchmark.results import MethodStore
 from garmentkit.benchmark.sources import RealSource, SyntheticSource
@@ -30,6 +31,7 @@ from garmentkit.stages import StageContext, StageResult
 from garmentkit.synth.sample import SampleGenerator
 
 REPORT_MD, REPORT_JSON, FIGURE = "benchmark.md", "benchmark.json", "benchmark.png"
+ANNOTATED_FIGURE = "benchmark_annotated.png"
 #: The paper's temporal stability with online refinement (Eq. 9).
 PAPER_STABILITY = 1.37
 
@@ -51,6 +53,7 @@ class BenchmarkStage:
         root = benchmark_root(cfg, bundle)
         generator = SampleGenerator(bundle, context.body, cfg)
         real = RealSource(Path(bench.real_photos), bundle, cfg) if bench.real_photos else None  # a bad folder fails first
+        annotated = AnnotatedSource(Path(bench.annotated_photos), bundle) if bench.annotated_photos else None
         methods = Methods(context, generator)
         synthetic = SyntheticSource(cfg, generator, root)
         with tqdm(total=len(synthetic.photos.missing()), desc=f"benchmark set {bundle.name}", unit="photo",
@@ -60,7 +63,9 @@ class BenchmarkStage:
         tables = {"synthetic": _evaluate(synthetic, methods, frontend, bundle, root / "results", progress)}
         if real is not None:
             tables["real"] = _evaluate(real, methods, frontend, bundle, root / "results", progress)
-        summary, text = _tables(bench, bundle, methods, synthetic, real, tables)
+        if annotated is not None:
+            tables["annotated"] = _evaluate(annotated, methods, frontend, bundle, root / "results", progress)
+        summary, text = _tables(bench, bundle, methods, synthetic, real, annotated, tables)
         summary["built_photos"] = built
         clips = measure_stability(bench, generator, methods, root / "results", progress)
         if clips:
@@ -74,12 +79,16 @@ class BenchmarkStage:
         grid = _figure(synthetic, tables["synthetic"], bundle, bench.figure_photos)
         if grid is not None:
             files.append(write_png(root / FIGURE, cv2.cvtColor(grid, cv2.COLOR_RGB2BGR)))
+        grid = _annotated_figure(annotated, tables["annotated"], bundle, bench.figure_photos) if annotated is not None else None
+        if grid is not None:
+            files.append(write_png(root / ANNOTATED_FIGURE, cv2.cvtColor(grid, cv2.COLOR_RGB2BGR)))
         return StageResult(root, files, summary)
 
 
 def _tables(bench: BenchmarkConfig, bundle: GarmentBundle, methods: Methods, synthetic: SyntheticSource,
-            real: RealSource | None, tables: dict[str, dict[str, MethodStore]]) -> tuple[dict, list[str]]:
-    """The JSON summary and the Markdown parts of the synthetic and real tables (with the speed line)."""
+            real: RealSource | None, annotated: AnnotatedSource | None,
+            tables: dict[str, dict[str, MethodStore]]) -> tuple[dict, list[str]]:
+    """The JSON summary and the Markdown parts of the synthetic, real and annotated tables (with the speed line)."""
     summary = {"garment": bundle.name, "set": synthetic.key, "num_images": bench.num_images,
                "unavailable": methods.unavailable,
                "synthetic": summarise(_records(synthetic, tables["synthetic"]), SYNTHETIC_MEASURES),
@@ -96,6 +105,12 @@ def _tables(bench: BenchmarkConfig, bundle: GarmentBundle, methods: Methods, syn
         summary["real_folder"] = bench.real_photos
         text.append(markdown_table(summary["real"], REAL_MEASURES,
                                    f"real photos of {bench.real_photos} (no ground truth); {_detected(summary['real'])} detected"))
+    if annotated is not None:
+        summary["annotated"] = summarise(_records(annotated, tables["annotated"]), ANNOTATED_MEASURES)
+        summary["annotated_folder"] = bench.annotated_photos
+        text.append(markdown_table(summary["annotated"], ANNOTATED_MEASURES,
+                                   f"real photos of {bench.annotated_photos} with human-annotated garment and person masks "
+                                   f"(not optimised by refinement); {_detected(summary['annotated'])} detected"))
     return summary, text
 
 
@@ -107,6 +122,18 @@ def _figure(synthetic: SyntheticSource, stores: dict[str, MethodStore], bundle: 
     panels = [{"truth": synthetic.truth(n).as_stored(), **{m: s.load(n, arrays=True) for m, s in stores.items()}} for n in shown]
     photos = [synthetic.photos.load(int(n)) for n in shown]
     return figure([p.image for p in photos], panels, bundle, [person_box(p.truth["person_mask"]) for p in photos])
+
+
+def _annotated_figure(source: AnnotatedSource, stores: dict[str, MethodStore], bundle: GarmentBundle, count: int):
+    """The first ``count`` annotated photos every method fitted, each method's garment over them and
+    the annotated garment's outline on every panel (None: no such photo)."""
+    shown = [n for n in source.names if all(s.load(n).record.get("detected") for s in stores.values())][:count]
+    if not shown:
+        return None
+    images = [source.image(n) for n in shown]
+    masks = [source.masks(n, image.shape[:2]) for n, image in zip(shown, images)]
+    panels = [{m: s.load(n, arrays=True) for m, s in stores.items()} for n in shown]
+    return figure(images, panels, bundle, [person_box(person) for _, person in masks], [garment for garment, _ in masks])
 
 
 def _detected(summary: dict[str, dict]) -> str:
