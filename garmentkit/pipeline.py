@@ -20,6 +20,7 @@ from garmentkit.components import load_garment, load_stage, stage_context
 from garmentkit.config import load_config
 from garmentkit.errors import ConfigError
 from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.plugins.registry import component
 from garmentkit.stages import StageContext, StageResult
 from garmentkit.train.checkpoint import register_checkpoint
 
@@ -50,6 +51,8 @@ def stage_line(name: str, result: StageResult, seconds: float) -> str:
 def run_pipeline(overrides: list[str], report: Callable[[str], None] = print, progress: bool = True) -> PipelineResult:
     """Run ``pipeline.stages`` on the config ``overrides`` compose to; ``report`` gets one line per stage."""
     cfg = load_config(overrides)
+    for name in cfg.pipeline.stages:  # a misspelt stage fails before the first one runs for minutes
+        component("stage", name)
     bundle = load_garment(cfg.garment)
     context = stage_context(cfg, progress)
     results, seconds = {}, {}

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from garmentkit.errors import ConfigError
 from garmentkit.pipeline import run_pipeline, sweep
 
 pytestmark = pytest.mark.slow
@@ -39,6 +40,13 @@ def test_pipeline_runs_every_stage_then_skips_them(isolated):
     lines.clear()
     second = run_pipeline(overrides, report=lines.append, progress=False)
     assert all(r.skipped for r in second.results.values()) and all("skipped" in line for line in lines[:3])
+
+
+def test_a_misspelt_stage_fails_before_any_stage_runs(isolated):
+    lines: list[str] = []
+    with pytest.raises(ConfigError, match=r"unknown stage 'evaluat' \(registered: benchmark, evaluate, synthesize, train"):
+        run_pipeline([*TINY, f"output_dir={isolated}", "pipeline.stages=[synthesize,evaluat]"], report=lines.append, progress=False)
+    assert lines == [] and not (isolated / "synth").exists()
 
 
 def test_sweep_expands_hydra_sweeps():

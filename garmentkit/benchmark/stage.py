@@ -116,7 +116,7 @@ def _tables(bench: BenchmarkConfig, bundle: GarmentBundle, methods: Methods, syn
 
 def _figure(synthetic: SyntheticSource, stores: dict[str, MethodStore], bundle: GarmentBundle, count: int):
     """Fig. 7: the first ``count`` photos every method detected, each method's garment over them (None: no such photo)."""
-    shown = [n for n in synthetic.names if all(s.load(n).record.get("detected") for s in stores.values())][:count]
+    shown = _fitted_by_all(synthetic.names, stores, count)
     if not shown:
         return None
     panels = [{"truth": synthetic.truth(n).as_stored(), **{m: s.load(n, arrays=True) for m, s in stores.items()}} for n in shown]
@@ -124,10 +124,15 @@ def _figure(synthetic: SyntheticSource, stores: dict[str, MethodStore], bundle: 
     return figure([p.image for p in photos], panels, bundle, [person_box(p.truth["person_mask"]) for p in photos])
 
 
+def _fitted_by_all(names: list[str], stores: dict[str, MethodStore], count: int) -> list[str]:
+    """The first ``count`` photos of ``names`` every method has a result for (the figures' rows)."""
+    return [n for n in names if all(s.load(n).record.get("detected") for s in stores.values())][:count]
+
+
 def _annotated_figure(source: AnnotatedSource, stores: dict[str, MethodStore], bundle: GarmentBundle, count: int):
     """The first ``count`` annotated photos every method fitted, each method's garment over them and
     the annotated garment's outline on every panel (None: no such photo)."""
-    shown = [n for n in source.names if all(s.load(n).record.get("detected") for s in stores.values())][:count]
+    shown = _fitted_by_all(source.names, stores, count)
     if not shown:
         return None
     images = [source.image(n) for n in shown]
