@@ -133,17 +133,27 @@ def _compact(points: torch.Tensor, mask: torch.Tensor) -> tuple[torch.Tensor, to
     return torch.gather(points, 1, order[..., None].expand(-1, -1, 2)), torch.gather(mask, 1, order)
 
 
-def _nearest_distance(a: torch.Tensor, b: torch.Tensor, b_valid: torch.Tensor) -> torch.Tensor:
-    """(B, P) distance from each point of a (B, P, 2) to its nearest valid point of b (B, L, 2)
-    (+inf where a row of b has none); the gradient flows through the chosen pairs."""
-    if b.shape[1] == 0:
-        return a.new_full(a.shape[:2], float("inf"))
-    with torch.no_grad():
-        squared = torch.cdist(a, b).square().masked_fill(~b_valid[:, None, :], float("inf"))
-        index = squared.argmin(dim=2)
-    nearest = torch.gather(b, 1, index[..., None].expand(-1, -1, 2))
-    distance = _distance(a, nearest)
-    return torch.where(b_valid.any(dim=1)[:, None], distance, torch.full_like(distance, float("inf")))
+#: Where ``_nearest_pairs`` moves invalid points (normalised crop units): never anyone's nearest.
+_FAR = 1e6
+
+
+def _nearest_pairs(a: torch.Tensor, a_valid: torch.Tensor, b: torch.Tensor, b_valid: torch.Tensor
+                   ) -> tuple[torch.Tensor, torch.Tensor]:
+    """The distance from each point of a (B, P, 2) to its nearest valid point of b (B, L, 2), and
+    from each point of b to its nearest valid point of a, both from one distance matrix (+inf where
+    the other set of a row has no valid point); the gradient flows through the chosen pairs."""
+    with torch.no_grad():  # invalid points moved far away (opposite sides), not masked in the matrix: 3x faster
+        pairwise = torch.cdist(torch.where(a_valid[..., None], a, _FAR), torch.where(b_valid[..., None], b, -_FAR))
+    distances = []
+    for points, others, others_valid, dim in ((a, b, b_valid, 2), (b, a, a_valid, 1)):
+        if others.shape[1] == 0:
+            distances.append(points.new_full(points.shape[:2], float("inf")))
+            continue
+        with torch.no_grad():
+            index = pairwise.argmin(dim=dim)
+        distance = _distance(points, torch.gather(others, 1, index[..., None].expand(-1, -1, 2)))
+        distances.append(torch.where(others_valid.any(dim=1)[:, None], distance, torch.full_like(distance, float("inf"))))
+    return distances[0], distances[1]
 
 
 def silhouette_loss(garment_uv: torch.Tensor, vertex_mask: torch.Tensor, target_points: torch.Tensor,
@@ -161,10 +171,8 @@ def silhouette_loss(garment_uv: torch.Tensor, vertex_mask: torch.Tensor, target_
     template, template_valid = _compact(garment_uv, vertex_mask.bool())
     target_valid = target_valid.bool()
     distances, kept = [], []
-    for a, a_valid, b, b_valid in ((template, template_valid, target_points, target_valid),
-                                   (target_points, target_valid, template, template_valid)):
-        distance = _nearest_distance(a, b, b_valid)
-        keep = a_valid & (distance <= threshold)
+    for distance, valid in zip(_nearest_pairs(template, template_valid, target_points, target_valid), (template_valid, target_valid)):
+        keep = valid & (distance <= threshold)
         distances.append(torch.where(keep, distance, torch.zeros_like(distance)))
         kept.append(keep)
     count = sum(k.sum() for k in kept)

@@ -71,12 +71,13 @@ class PhotoLosses:
         return contact_loss(self.template + delta, camera, targets.keypoints_uv, targets.visibility, self.regions,
                             min_weight=self.cfg.contact_min_weight, visibility_threshold=self.cfg.visibility_threshold)
 
-    def silhouette(self, delta: torch.Tensor, camera: torch.Tensor, targets: PhotoTargets) -> dict[str, torch.Tensor]:
+    def silhouette(self, delta: torch.Tensor, camera: torch.Tensor, targets: PhotoTargets,
+                   uv: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
         """``silhouette_loss`` between the predicted garments' contour and hems and the clothing
         boundary; a photo without clothing (``PhotoTargets.has_clothing``) adds no pairs (0 if no
-        photo of the batch has clothing)."""
+        photo of the batch has clothing). ``uv``: the garments' projection, if the caller has it."""
         vertices = self.template + delta
-        uv = project(vertices, Camera.from_vector(camera))
+        uv = project(vertices, Camera.from_vector(camera)) if uv is None else uv
         contour = contour_vertices(vertices, self.faces, self.incidence, camera, self.hem)
         if targets.has_clothing is not None:
             contour = contour & targets.has_clothing.bool()[:, None]

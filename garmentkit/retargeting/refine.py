@@ -13,7 +13,7 @@ import copy
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import torch
@@ -93,6 +93,20 @@ class PhotoFit:
     reference_scale: torch.Tensor
     outside: torch.Tensor | None
     outside_clothing: torch.Tensor | None = None
+    distance_maps: torch.Tensor | None = field(init=False)  # (1, C, R, R) both as channels (person first): one lookup
+
+    def __post_init__(self) -> None:
+        maps = [m for m in (self.outside, self.outside_clothing) if m is not None]
+        self.distance_maps = torch.stack(maps, dim=1) if maps else None
+
+    def mask_distances(self, uv: torch.Tensor) -> tuple[torch.Tensor | None, torch.Tensor | None]:
+        """(1, M) distance (normalised crop units) outside the person mask and outside the clothing
+        mask of the projected garment vertices ``uv`` (1, M, 2), each None where its mask is unknown."""
+        if self.distance_maps is None:
+            return None, None
+        sampled = iter(F.grid_sample(self.distance_maps, uv[:, :, None], mode="bilinear", padding_mode="border",
+                                     align_corners=False)[..., 0].unbind(1))
+        return (next(sampled) if self.outside is not None else None, next(sampled) if self.outside_clothing is not None else None)
 
 
 @dataclass(frozen=True)
@@ -213,15 +227,10 @@ class Refiner:
         if fit.outside is None or cfg.restart_outside_share >= 1:
             return False
         delta, camera = heads(fit.features)
-        outside = float((self._outside_distances(delta, camera, fit.outside) > 0).float().mean())
+        person, _ = fit.mask_distances(project(self.losses.template + delta, Camera.from_vector(camera)))
+        outside = float((person > 0).float().mean())
         return (outside > cfg.restart_outside_share
                 and self.losses.percent(delta, camera, fit.targets)["Lc_pct"] < cfg.restart_contact_below_pct)
-
-    def _outside_distances(self, delta: torch.Tensor, camera: torch.Tensor, outside: torch.Tensor) -> torch.Tensor:
-        """(1, 1, M, 1) distance (normalised crop units) of each projected garment vertex outside a
-        mask, given the mask's (1, R, R) distance map ``outside``."""
-        uv = project(self.losses.template + delta, Camera.from_vector(camera))
-        return F.grid_sample(outside[:, None], uv[:, :, None], mode="bilinear", padding_mode="border", align_corners=False)
 
     @staticmethod
     def _weights(weights: PhaseWeights, fit: PhotoFit) -> PhaseWeights:
@@ -232,15 +241,16 @@ class Refiner:
         weights = self._weights(weights, fit)
         cloth, delta, camera = heads.outputs(fit.features)
         loss = weights.contact * self.losses.contact(cloth, camera, fit.targets)["loss"]  # the hem length leaves the contacts
-        if weights.containment and fit.outside is not None:
-            loss = loss + weights.containment * self._outside_distances(delta, camera, fit.outside).mean()
-        if weights.clothing and fit.outside_clothing is not None:
-            beyond = self._outside_distances(delta, camera, fit.outside_clothing) - self.cfg.clothing_containment_margin
-            loss = loss + weights.clothing * beyond.clamp(min=0.0).mean()
+        uv = project(self.losses.template + delta, Camera.from_vector(camera))  # once, for the masks and L_d
+        person, clothing = fit.mask_distances(uv) if weights.containment or weights.clothing else (None, None)
+        if weights.containment and person is not None:
+            loss = loss + weights.containment * person.mean()
+        if weights.clothing and clothing is not None:
+            loss = loss + weights.clothing * (clothing - self.cfg.clothing_containment_margin).clamp(min=0.0).mean()
         if self.cfg.scale_prior_weight:
             loss = loss + self.cfg.scale_prior_weight * (camera[:, 5] / fit.reference_scale).log().square().mean()
         if weights.silhouette:
-            loss = loss + weights.silhouette * self.losses.silhouette(delta, camera, fit.targets)["loss"]
+            loss = loss + weights.silhouette * self.losses.silhouette(delta, camera, fit.targets, uv)["loss"]
         if self.cfg.rigidity_weight:  # on the cloth's ΔM: a shorter hem is no stretched cloth
             change = self._lengths(self.losses.template + cloth) / fit.reference_lengths - 1
             loss = loss + self.cfg.rigidity_weight * change.square().mean()
