@@ -149,6 +149,8 @@ def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
     clip = report["temporal_stability"]["rendered-00"]
     assert list(clip) == ["crnet-synthetic", "crnet-synthetic+refine"]
     assert all(row["retargeted"] >= 3 and row["stability"] >= 1.0 for row in clip.values())
+    assert all(0 < row["error_2d_pct"] < 30 and row["vertex_error_mm"] > 0 for row in clip.values())  # per frame, vs the truth
+    assert 0 < clip["crnet-synthetic+refine"]["single_photo_error_2d_pct"] < 30  # the same frames alone, as photos
     assert "Temporal stability" in table and "| rendered-00 |" in table
     if annotated:  # scored against the human masks, per method
         assert list(report["annotated"]) == list(rows)

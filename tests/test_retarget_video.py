@@ -121,6 +121,21 @@ def test_a_short_clip_is_retargeted_frame_by_frame(tmp_path):
         mean = summary["temporal_stability"][kind]["mean"]
         assert math.isfinite(mean) and mean >= 1.0
     assert summary["frames_per_second"] > 0
+    assert summary["max_frames"] == 0  # the whole clip by default
+
+
+@pytest.mark.slow
+def test_a_long_clip_keeps_a_strided_viewer_and_the_same_person(tmp_path):
+    if not DANCE.is_file():
+        pytest.skip(f"{DANCE} is not beside the checkout")
+    _needs_a_checkpoint()
+    clip = _write_clip(tmp_path / "dance.mp4", _dance_frames(CLIP_FRAMES))
+    out = tmp_path / "out"
+    result = _retarget(clip, out, "video.viewer_frames=3", "video.smooth_sigma=0")
+    assert result.returncode == 0, result.stderr
+    assert (out / "viewer.html").read_text().count('"poses":') == 3  # every 2nd of the 6 frames (each frame's data has one)
+    summary = json.loads((out / "video.json").read_text())
+    assert [r["detection_pass"] for r in summary["per_frame"]][1:] == ["followed"] * (CLIP_FRAMES - 1)
 
 
 def test_a_text_file_named_mp4_is_refused(tmp_path):

@@ -1,5 +1,7 @@
 """The benchmark's tables (Markdown and JSON, shaped like the paper's Table 1) and its Fig. 7-like figure."""
 
+import math
+
 import numpy as np
 
 from garmentkit.benchmark.results import StoredResult
@@ -85,20 +87,32 @@ def person_box(mask: np.ndarray, margin: float = 0.1) -> tuple[int, int, int, in
 
 
 def stability_table(clips: dict[str, dict[str, dict]], paper: float) -> str:
-    """Markdown: Eq. 9 per clip for each measured method (and the truth), frames per second."""
+    """Markdown: per clip, Eq. 9 for each measured method (and the truth), the mean per-frame 2D and 3D
+    errors where the truth is known (and of the frames retargeted alone as photos), L_c, frames per second."""
     methods = list(next(iter(clips.values())))
-    lines = [f"**Temporal stability (paper Eq. 9, lower bound 1; the paper reports {paper} with refinement)**", "",
-             "| clip | truth | " + " | ".join(methods) + " | frames/s (" + " / ".join(methods) + ") |",
-             "|" + "---|" * (len(methods) + 3)]
+    names = " / ".join(methods)
+    lines = [f"**Temporal stability (paper Eq. 9, lower bound 1; the paper reports {paper} with refinement) and "
+             "per-frame accuracy of the clips**", "",
+             "| clip | truth | " + " | ".join(methods) + f" | 2D error % ({names} / single photos) | "
+             f"3D error mm ({names} / single photos) | L_c % ({names}) | frames/s ({names}) |",
+             "|" + "---|" * (len(methods) + 6)]
 
-    def value(v) -> str:
-        return "–" if v is None else f"{v:.2f}"
+    def value(v, digits: int = 2) -> str:
+        return "–" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{digits}f}"
+
+    def per_method(rows: dict[str, dict], key: str, single: str | None = None, digits: int = 2) -> str:
+        cells = [value(rows[m].get(key), digits) for m in methods]
+        if single is not None:
+            cells.append(value(rows[methods[-1]].get(single), digits))
+        return " / ".join(cells)
 
     for clip, rows in clips.items():
         truth = next(iter(rows.values()))["truth_stability"]
         cells = [value(rows[m]["stability"]) for m in methods]
-        speeds = " / ".join(f"{rows[m]['frames_per_second']:.1f}" for m in methods)
-        lines.append(f"| {clip} | {value(truth)} | " + " | ".join(cells) + f" | {speeds} |")
+        lines.append(f"| {clip} | {value(truth)} | " + " | ".join(cells)
+                     + f" | {per_method(rows, 'error_2d_pct', 'single_photo_error_2d_pct')}"
+                     + f" | {per_method(rows, 'vertex_error_mm', 'single_photo_vertex_error_mm', 1)}"
+                     + f" | {per_method(rows, 'Lc_pct')} | {per_method(rows, 'frames_per_second', digits=1)} |")
     return "\n".join(lines)
 
 

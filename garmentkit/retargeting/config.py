@@ -123,14 +123,26 @@ class ExportConfig:
 @dataclass
 class VideoConfig:
     """``retarget CLIP.mp4``: which frames are retargeted (each warm-started from the previous one's
-    refined heads) and the size of the overlay video. The defaults keep a clip to about a minute
-    on a 2-core CPU (warm-started frames refine for at most ``refine.warm_iterations``)."""
+    refined heads), how they are made coherent in time (``retargeting.tracking``), and the size of the
+    overlay video. ``keypoint_min_cutoff_hz`` and ``keypoint_beta``: the One-Euro filter of the
+    detector's keypoints (in units of the person's box; 0 Hz: off); ``smooth_sigma``: the Gaussian
+    window (frames) over which each frame's garment and camera are averaged with its neighbours'
+    (0: off; it holds ceil(3 sigma) frames back). Chosen on the benchmark's rendered clips, where the
+    truth is known (docs/video.md)."""
 
     every: int = 1  # retarget every N-th frame of the clip; the overlay video plays at the clip's fps / N
-    max_frames: int = 30  # stop after this many frames (after the stride); 0: the whole clip
+    max_frames: int = 0  # stop after this many frames (after the stride); 0: the whole clip
     overlay_side: int = 640  # longest side of overlay.mp4, pixels (the clip's own size if smaller)
+    smooth_sigma: float = 1.5  # frames
+    keypoint_min_cutoff_hz: float = 4.0  # (1 Hz lagged: 2D error +0.6 points on a dev clip)
+    keypoint_beta: float = 20.0
+    viewer_frames: int = 300  # viewer.html shows at most this many frames (evenly strided), to stay small
 
     def __post_init__(self) -> None:
         require(1 <= self.every <= 10_000, "video.every", "must be in 1..10000")
         require(self.max_frames >= 0, "video.max_frames", "must be >= 0 (0: the whole clip)")
         require(64 <= self.overlay_side <= 4096, "video.overlay_side", "must be in 64..4096 pixels")
+        require(0 <= self.smooth_sigma <= 30, "video.smooth_sigma", "must be in 0..30 frames (0: off)")
+        require(0 <= self.keypoint_min_cutoff_hz <= 100, "video.keypoint_min_cutoff_hz", "must be in 0..100 Hz (0: off)")
+        require(0 <= self.keypoint_beta <= 1000, "video.keypoint_beta", "must be in 0..1000")
+        require(1 <= self.viewer_frames <= 10_000, "video.viewer_frames", "must be in 1..10000")

@@ -17,11 +17,11 @@ from pathlib import Path
 import cv2
 import numpy as np
 import torch
-import trimesh
 
 from garmentkit.atomic import write_folder_atomic
 from garmentkit.errors import InputError
 from garmentkit.garment.bundle import GarmentBundle
+from garmentkit.garment.obj_output import write_obj
 from garmentkit.garment.uv import UVMap, read_texture, write_textured_obj
 from garmentkit.metrics import silhouette_iou
 from garmentkit.model.config import LossConfig
@@ -128,7 +128,7 @@ def export(state: RetargetState, bundle: GarmentBundle, cfg: ExportConfig, loss_
         if uvmap is not None:
             write_textured_obj(staging / "garment.obj", mesh_vertices, bundle.faces, uvmap)
         else:
-            trimesh.Trimesh(mesh_vertices, bundle.faces, process=False).export(staging / "garment.obj", file_type="obj")
+            write_obj(staging / "garment.obj", mesh_vertices, bundle.faces)
         (staging / "garment.glb").write_bytes(garment_glb(mesh_vertices, bundle.faces, uvmap, texture_image))
         (staging / "camera.json").write_text(json.dumps(camera.as_json(), indent=1) + "\n")
         full = cv2.resize(garment.astype(np.uint8) * 255, state.image_size, interpolation=cv2.INTER_LINEAR) > 127

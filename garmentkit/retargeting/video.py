@@ -27,16 +27,17 @@ from pathlib import Path
 import cv2
 import numpy as np
 import torch
-import trimesh
 
 from garmentkit.atomic import write_folder_atomic
 from garmentkit.errors import GarmentkitError, InputError
+from garmentkit.garment.obj_output import write_obj
 from garmentkit.metrics import temporal_stability
 from garmentkit.retargeting.config import VideoConfig
 from garmentkit.retargeting.drawing import overlay, render_in_photo
 from garmentkit.photo import has_clothing
 from garmentkit.retargeting.export import NO_CLOTHING_WARNING, check_output_folder
 from garmentkit.retargeting.retargeter import Retargeted, Retargeter
+from garmentkit.retargeting.tracking import ClipFrame, ClipTracker
 from garmentkit.retargeting.viewing import clip_photo, write_clip_result_viewer
 
 VIDEO_SUFFIXES = frozenset({".mp4", ".avi", ".mov", ".mkv", ".webm"})
@@ -124,17 +125,55 @@ class VideoOptions:
     alpha: float = 0.8
 
 
+class RunningStability:
+    """Eq. 9 (``metrics.temporal_stability``) of a garment sequence fed frame by frame, holding only
+    the last two frames: each interior frame's value of every run of consecutive frames (a frame
+    without a garment, or a gap in the frame numbers, breaks the sequence)."""
+
+    def __init__(self) -> None:
+        self.last: list[tuple[int, np.ndarray]] = []
+        self.values: dict[int, float] = {}
+
+    def push(self, frame: int, vertices: np.ndarray | None) -> None:
+        """The garment (M, 3) of ``frame`` (None: none found there)."""
+        if vertices is None or (self.last and frame != self.last[-1][0] + 1):
+            self.last = []
+        if vertices is None:
+            return
+        self.last = [*self.last[-2:], (frame, np.asarray(vertices, np.float64))]
+        if len(self.last) == 3:
+            value = float(temporal_stability(torch.from_numpy(np.stack([v for _, v in self.last])))[0])
+            if math.isfinite(value):
+                self.values[self.last[1][0]] = value
+
+    def result(self) -> dict:
+        """The value of each interior frame and their mean (None when no frame has one)."""
+        mean = float(np.mean(list(self.values.values()))) if self.values else None
+        return {"mean": mean, "frames": len(self.values), "per_frame": [{"frame": f, "value": v} for f, v in self.values.items()]}
+
+
+def stability(vertices: dict[int, np.ndarray]) -> dict:
+    """``RunningStability`` of garments by frame number (the frames in order)."""
+    meter = RunningStability()
+    for frame in sorted(vertices):
+        meter.push(frame, vertices[frame])
+    return meter.result()
+
+
 @dataclass
 class Track:
-    """What the frames gave so far: a record per frame, the garment of each retargeted frame in
-    the canonical frame and in its photo camera frame, keyed by overlay frame number, the cameras,
-    and each frame's photo for the viewer (``viewing.clip_photo``)."""
+    """What the frames gave so far: a record per frame, Eq. 9 of the garment in the canonical frame
+    and in its photo camera frame, the cameras, and for the viewer every ``viewer_stride``-th frame's
+    mesh (camera frame) and photo (``viewing.clip_photo``), so a long clip is not held in memory."""
 
+    viewer_stride: int
     records: list[dict] = field(default_factory=list)
-    canonical: dict[int, np.ndarray] = field(default_factory=dict)
-    camera: dict[int, np.ndarray] = field(default_factory=dict)
+    canonical: RunningStability = field(default_factory=RunningStability)
+    camera: RunningStability = field(default_factory=RunningStability)
     cameras: list[dict | None] = field(default_factory=list)
+    meshes: dict[int, np.ndarray] = field(default_factory=dict)
     photos: dict[int, bytes] = field(default_factory=dict)
+    retargeted: int = 0
 
 
 @dataclass
@@ -173,14 +212,6 @@ def count_frames(path: Path) -> int:
     return count
 
 
-def _retarget_frame(retargeter: Retargeter, rgb: np.ndarray, options: VideoOptions, previous: Retargeted | None) -> Retargeted | str:
-    """The frame's result, or why it was skipped (the front end's message)."""
-    try:
-        return retargeter.run(rgb, None, options.person, options.box, refine=options.refine, previous=previous)
-    except InputError as exc:
-        return str(exc)
-
-
 def _draw(result: Retargeted, options: VideoOptions, size: tuple[int, int]) -> np.ndarray:
     """BGR overlay of the garment on the frame at ``size``."""
     rgb, mask = render_in_photo(result.vertices, result.bundle, result.photo_camera, size, options.texture)
@@ -211,64 +242,58 @@ def clip_warnings(records: list[dict]) -> list[str]:
 
 
 def _keep(track: Track, frame: int, result: Retargeted, staging: Path) -> None:
-    """Store the frame's garment (both frames) and camera, and write its mesh."""
+    """Measure and store the frame's garment (both frames) and camera, and write its mesh."""
     mesh = result.photo_camera.to_mesh_frame(result.vertices)
-    track.canonical[frame], track.camera[frame] = result.vertices.astype(np.float64), mesh
+    track.canonical.push(frame, result.vertices)
+    track.camera.push(frame, mesh)
     track.cameras.append({"frame": frame, "camera": result.photo_camera.as_json()})
-    trimesh.Trimesh(mesh, result.bundle.faces, process=False).export(staging / FRAMES_DIR / f"{frame:05d}.obj", file_type="obj")
+    if frame % track.viewer_stride == 0 or not track.meshes:  # (the first one also gives the viewer its garment)
+        track.meshes[frame] = mesh.astype(np.float32)
+    track.retargeted += 1
+    write_obj(staging / FRAMES_DIR / f"{frame:05d}.obj", mesh, result.bundle.faces)
+
+
+def _write_frame(track: Track, done: ClipFrame, options: VideoOptions, writer: cv2.VideoWriter, size: tuple[int, int],
+                 staging: Path) -> None:
+    """Draw one (smoothed) frame into the overlay, keep its garment and record it."""
+    tick = time.perf_counter()
+    if done.frame % track.viewer_stride == 0:
+        track.photos[done.frame] = clip_photo(done.rgb)
+    if isinstance(done.result, str):
+        writer.write(cv2.cvtColor(cv2.resize(done.rgb, size, interpolation=cv2.INTER_AREA), cv2.COLOR_RGB2BGR))
+        track.cameras.append({"frame": done.frame, "camera": None})
+        track.canonical.push(done.frame, None)
+        track.camera.push(done.frame, None)
+    else:
+        writer.write(_draw(done.result, options, size))
+        _keep(track, done.frame, done.result, staging)
+    track.records.append(_record(done.frame, done.clip_frame, done.result, done.warm, {"draw_and_write": time.perf_counter() - tick}))
 
 
 def _run_frames(retargeter: Retargeter, clip: Clip, cfg: VideoConfig, options: VideoOptions, staging: Path,
                 on_frame: Callable[[dict], None] | None) -> tuple[Track, float]:
-    """Retarget, draw and write every frame into ``staging``; the track and the seconds it took."""
+    """Retarget (``tracking.ClipTracker``), draw and write every frame into ``staging``; the track
+    and the seconds it took."""
     (staging / FRAMES_DIR).mkdir()
     size = overlay_size(clip.size, cfg.overlay_side)
     writer = _open_writer(staging / OVERLAY_FILE, clip.fps / cfg.every, size)
-    track, previous, began = Track(), None, time.perf_counter()
-    try:
-        for frame, (clip_frame, rgb) in enumerate(clip.frames(cfg.every, cfg.max_frames)):
-            tick = time.perf_counter()
-            result = _retarget_frame(retargeter, rgb, options, previous)
-            warm = previous is not None and previous.heads is not None
-            previous = None if isinstance(result, str) else result
-            drawing = time.perf_counter()
-            track.photos[frame] = clip_photo(rgb)
-            if isinstance(result, str):
-                writer.write(cv2.cvtColor(cv2.resize(rgb, size, interpolation=cv2.INTER_AREA), cv2.COLOR_RGB2BGR))
-                track.cameras.append({"frame": frame, "camera": None})
-            else:
-                writer.write(_draw(result, options, size))
-                _keep(track, frame, result, staging)
-            now = time.perf_counter()
-            track.records.append(_record(frame, clip_frame, result, warm, {"draw_and_write": now - drawing, "total": now - tick}))
+    track = Track(viewer_stride=max(1, math.ceil(clip.planned(cfg.every, cfg.max_frames) / cfg.viewer_frames)))
+    began = time.perf_counter()
+
+    def write(frames: list[ClipFrame]) -> None:
+        for done in frames:
+            _write_frame(track, done, options, writer, size, staging)
             if on_frame is not None:
                 on_frame(track.records[-1])
+
+    try:
+        with ClipTracker(retargeter, cfg, clip.fps / cfg.every, options.refine, options.person, options.box) as tracker:
+            for frame, (clip_frame, rgb) in enumerate(clip.frames(cfg.every, cfg.max_frames)):
+                write(tracker.push(frame, clip_frame, rgb))
+            write(tracker.finish())
     finally:
         writer.release()
     return track, time.perf_counter() - began
-
-
-def _runs(frames: list[int]) -> list[list[int]]:
-    """Runs of consecutive numbers in sorted ``frames``."""
-    runs: list[list[int]] = []
-    for frame in frames:
-        if runs and frame == runs[-1][-1] + 1:
-            runs[-1].append(frame)
-        else:
-            runs.append([frame])
-    return runs
-
-
-def stability(vertices: dict[int, np.ndarray]) -> dict:
-    """Eq. 9 on each run of consecutive retargeted frames (a skipped frame breaks the sequence):
-    the value of each interior frame and their mean (None when no frame has one)."""
-    per_frame: dict[int, float] = {}
-    for run in _runs(sorted(vertices)):
-        if len(run) >= 3:
-            values = temporal_stability(torch.from_numpy(np.stack([vertices[f] for f in run])))
-            per_frame.update({f: float(v) for f, v in zip(run[1:-1], values) if math.isfinite(float(v))})
-    mean = float(np.mean(list(per_frame.values()))) if per_frame else None
-    return {"mean": mean, "frames": len(per_frame), "per_frame": [{"frame": f, "value": v} for f, v in per_frame.items()]}
 
 
 def _mean_losses(records: list[dict], when: str) -> dict[str, float]:
@@ -284,7 +309,7 @@ def _summary(retargeter: Retargeter, clip: Clip, cfg: VideoConfig, options: Vide
         "refined": options.refine and retargeter.refine_cfg.enabled, "clip_fps": clip.fps, "clip_frames": clip.frame_count,
         "clip_size": {"width": clip.size[0], "height": clip.size[1]}, "every": cfg.every, "max_frames": cfg.max_frames,
         "overlay": {"file": OVERLAY_FILE, "fps": clip.fps / cfg.every, "width": size[0], "height": size[1], "frames": len(records)},
-        "frames": len(records), "retargeted": len(track.canonical),
+        "frames": len(records), "retargeted": track.retargeted,
         "skipped": [{"frame": r["frame"], "clip_frame": r["clip_frame"], "reason": r["skipped"]} for r in records if r["skipped"]],
         "seconds": seconds, "frames_per_second": len(records) / seconds if seconds > 0 else None,
         "mean_losses": {"before": _mean_losses(records, "before"), "after": _mean_losses(records, "after"),
@@ -303,9 +328,9 @@ def _stability_summary(track: Track) -> dict:
         "definition": "paper Eq. 9, mean over vertices (lower bound 1; the paper reports 1.37 with online refinement); "
                       "vertices that moved < 1 um between t-1 and t+1 are left out; skipped frames break the sequence",
         "canonical": {"what": "the 3D garment M = template + deltaM (canonical frame): the paper's measure",
-                      **stability(track.canonical)},
+                      **track.canonical.result()},
         "camera": {"what": "the exported meshes (frames/*.obj, each frame's photo camera frame; weak perspective, so "
-                           "the camera's scale and shift are in K, not in these vertices)", **stability(track.camera)},
+                           "the camera's scale and shift are in K, not in these vertices)", **track.camera.result()},
     }
 
 
@@ -319,7 +344,7 @@ def retarget_video(retargeter: Retargeter, clip: Clip, cfg: VideoConfig, out: Pa
 
     def build(staging: Path) -> None:
         track, seconds = _run_frames(retargeter, clip, cfg, options, staging, on_frame)
-        if not track.canonical:
+        if not track.retargeted:
             raise InputError(f"{clip.path}: no person found in any of the {len(track.records)} frames looked at "
                              f"(first frame: {track.records[0]['skipped']})")
         decoded = count_frames(staging / OVERLAY_FILE)
@@ -328,6 +353,7 @@ def retarget_video(retargeter: Retargeter, clip: Clip, cfg: VideoConfig, out: Pa
         summary.update(_summary(retargeter, clip, cfg, options, track, seconds))
         (staging / CAMERAS_FILE).write_text(json.dumps({"frames": track.cameras}, indent=1) + "\n")
         (staging / SUMMARY_FILE).write_text(json.dumps(summary, indent=1) + "\n")
-        write_clip_result_viewer(staging, retargeter.bundle, options.texture, track.camera, track.cameras, track.photos)
+        write_clip_result_viewer(staging, retargeter.bundle, options.texture, track.meshes, track.cameras, track.photos,
+                                 track.viewer_stride)
 
     return VideoResult(write_folder_atomic(Path(out), build), summary)

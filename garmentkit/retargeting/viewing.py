@@ -39,11 +39,11 @@ def clip_photo(rgb: np.ndarray) -> bytes:
 
 
 def write_clip_result_viewer(folder: Path, bundle: GarmentBundle, texture: np.ndarray | None, meshes: dict[int, np.ndarray],
-                             cameras: list[dict], photos: dict[int, bytes]) -> Path:
-    """``viewer.html`` of the clip result in ``folder``: ``meshes`` (mesh frame, by frame) and
-    ``cameras`` (``cameras.json``'s entries, one per frame) textured with ``texture`` (BGR) through
-    the bundle's UVs, over ``photos`` (``clip_photo``, by frame)."""
+                             cameras: list[dict], photos: dict[int, bytes], stride: int = 1) -> Path:
+    """``viewer.html`` of the clip result in ``folder``: every ``stride``-th frame of ``cameras``
+    (``cameras.json``'s entries, one per frame) with its mesh (``meshes``, mesh frame, by frame)
+    textured with ``texture`` (BGR) through the bundle's UVs, over its photo (``clip_photo``, by frame)."""
     glb = garment_glb(meshes[min(meshes)], bundle.faces, bundle.uv, texture)
     frames = [Frame(photos.get(entry["frame"]), {"garment": Pose(meshes[entry["frame"]], entry["camera"])} if entry["camera"] else {})
-              for entry in cameras]
-    return write_clip_viewer(folder, Garment(glb, glb_source(bundle.vertices, bundle.faces, bundle.uv)), frames)
+              for entry in cameras[::stride]]
+    return write_clip_viewer(folder, Garment(glb, glb_source(bundle.vertices, bundle.faces, bundle.uv)), frames, stride)

@@ -70,13 +70,14 @@ def frame_rows(record: dict) -> list[tuple[str, str]]:
             *[("this frame", warning) for warning in record["warnings"]]]
 
 
-def write_clip_viewer(folder: Path, garment: Garment, frames: list[Frame]) -> Path:
+def write_clip_viewer(folder: Path, garment: Garment, frames: list[Frame], stride: int = 1) -> Path:
     """Write ``folder/viewer.html`` of the clip result in ``folder`` (``video.json`` written):
-    ``frames`` in overlay order, played at the overlay's rate."""
+    ``frames`` in overlay order (every ``stride``-th overlay frame), played at the overlay's rate."""
     folder = Path(folder)
     summary = json.loads((folder / "video.json").read_text())
-    frames = [replace(frame, rows=frame_rows(record)) for frame, record in zip(frames, summary["per_frame"], strict=True)]
+    records = summary["per_frame"][::stride]
+    frames = [replace(frame, rows=frame_rows(record)) for frame, record in zip(frames, records, strict=True)]
     scene = Scene(f"{summary['garment']}: clip result", garment, frames, clip_rows(summary), summary["warnings"],
-                  summary["overlay"]["fps"])
+                  summary["overlay"]["fps"] / stride)
     write_text_atomic(folder / VIEWER_FILE, page_html(scene))
     return folder / VIEWER_FILE
