@@ -11,7 +11,7 @@
 ``docs/python.md``.
 """
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -27,6 +27,7 @@ from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.retargeting.export import clothing_found, export, fit_warnings
 from garmentkit.retargeting.photo_camera import PhotoCamera
 from garmentkit.retargeting.retargeter import Retargeted, Retargeter
+from garmentkit.retargeting.tracking import ClipFrame, ClipTracker
 
 __all__ = ["Fit", "Fitter", "detect", "load", "load_garment", "retarget"]
 
@@ -99,6 +100,22 @@ class Fitter:
         y1 photo pixels) picks a person."""
         last = previous.retargeted if previous is not None else None
         return Fit.of(self.retargeter.run(_image(image), mask, person, box, self.refine, last), self.config)
+
+    def clip(self, frames: Iterable[Image], rate: float = 25.0, person: int | None = None,
+             box: Sequence[float] | None = None) -> Iterator[Fit | None]:
+        """Fit a clip's frames (paths or RGB arrays, in order; ``rate`` frames per second) as
+        ``garmentkit retarget CLIP`` does (``retargeting.tracking.ClipTracker``: the person followed,
+        refinement warm-started, keypoints filtered, garment and camera smoothed over ``video.*``):
+        one ``Fit`` per frame, in order (None for a frame without a person), each a few frames after
+        its frame went in (the smoothing window)."""
+        with ClipTracker(self.retargeter, self.config.video, rate, self.refine, person, box) as tracker:
+            for index, image in enumerate(frames):
+                yield from self._fits(tracker.push(index, index, _image(image)))
+            yield from self._fits(tracker.finish())
+
+    def _fits(self, frames: list[ClipFrame]) -> Iterator[Fit | None]:
+        for frame in frames:
+            yield None if isinstance(frame.result, str) else Fit.of(frame.result, self.config)
 
 
 def load(garment: str | None = "tshirt", *, refine: bool = True, checkpoint: str | Path | None = None,

@@ -55,6 +55,17 @@ def test_a_loaded_fitter_serves_photos_and_one_off_calls_work_twice(fitter):
 
 
 @pytest.mark.slow
+def test_a_clip_gives_one_smoothed_fit_per_frame_in_order(fitter):
+    frame = cv2.cvtColor(cv2.imread(str(ASTRONAUT)), cv2.COLOR_BGR2RGB)
+    blank = np.full_like(frame, 255)  # nobody there
+    fits = list(fitter.clip([frame, frame, blank, frame]))
+    assert len(fits) == 4 and fits[2] is None and all(isinstance(f, garmentkit.Fit) for f in fits[:2] + fits[3:])
+    assert fits[1].retargeted.detection.detection_pass == "followed"
+    # the still frames' window average stays where a single fit puts them (no drift from the smoothing)
+    np.testing.assert_allclose(fits[0].camera.project(fits[0].vertices), fits[1].camera.project(fits[1].vertices), atol=3.0)
+
+
+@pytest.mark.slow
 def test_save_writes_what_the_cli_writes(fitter, tmp_path):
     cli = subprocess.run([sys.executable, "-m", "garmentkit", "retarget", str(ASTRONAUT), "garment=tshirt", "--out", str(tmp_path / "cli")],
                          capture_output=True, text=True, timeout=300)

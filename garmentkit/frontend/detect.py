@@ -85,6 +85,15 @@ class DetectionResult:
         }
 
 
+def nearest_person(people: list, box: tuple[float, float, float, float]) -> int | None:
+    """Index of the person (``find_people``'s, largest first) whose box centre is nearest ``box``'s
+    centre; None when nobody is seen."""
+    if not people:
+        return None
+    centre = np.array([(box[0] + box[2]) / 2, (box[1] + box[3]) / 2])
+    return int(np.argmin([np.linalg.norm(np.array([(b[0] + b[2]) / 2, (b[1] + b[3]) / 2]) - centre) for b in (p.box for p in people)]))
+
+
 def _check_image(image: np.ndarray) -> None:
     if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8 or min(image.shape[:2]) < 8:
         raise InputError(f"expected an RGB uint8 image of at least 8 x 8 pixels, got {image.dtype} {image.shape}")
@@ -148,12 +157,16 @@ class Frontend:
     def follow(self, image: np.ndarray, classes: Sequence[str], previous: DetectionResult, person: int | None = None,
                box: Sequence[float] | None = None) -> DetectionResult:
         """Detect in the next video frame from ``previous`` (the last frame's result): one pass on
-        the framing around its person; ``run(image, classes, None, person, box)`` when that finds
-        nobody or somebody else."""
+        the framing around its person. When that finds nobody or somebody else, the frame is
+        detected afresh (``run``) with the given ``person`` / ``box``, or else with the person seen
+        nearest the previous one's box (in a crowd: not the largest passer-by)."""
         _check_image(image)
         start = time.perf_counter()
         found = run_pass(self.detector, image, self._framing(previous.person_box))
         if found is None or not moved_little(previous.keypoints, found.keypoints, previous.person_box):
+            if person is None and box is None:
+                person = nearest_person(find_people(self.detector, image, self.settings.work_resolution, self.settings.pass_padding),
+                                        previous.person_box)
             return self.run(image, classes, None, person, box)
         timings = {"followed_pass": (time.perf_counter() - start) * 1000}
         return self._finish(image, classes, None, found, previous.people, previous.person_index, "followed",
