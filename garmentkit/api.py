@@ -105,7 +105,7 @@ class Fitter:
              box: Sequence[float] | None = None) -> Iterator[Fit | None]:
         """Fit a clip's frames (paths or RGB arrays, in order; ``rate`` frames per second) as
         ``garmentkit retarget CLIP`` does (``retargeting.tracking.ClipTracker``: the person followed,
-        refinement warm-started, keypoints filtered, garment and camera smoothed over ``video.*``):
+        each frame refined, keypoints filtered, garment and camera smoothed over ``video.*``):
         one ``Fit`` per frame, in order (None for a frame without a person), each a few frames after
         its frame went in (the smoothing window)."""
         with ClipTracker(self.retargeter, self.config.video, rate, self.refine, person, box) as tracker:

@@ -4,7 +4,7 @@ A rendered clip is a pure function of ``(benchmark.seed, index)``: one body shap
 (eased) between two poses of the synthesize stage's distribution, the garment shaped on every
 frame by the synthesis solver (the physics drape of the photos would add its own frame-to-frame
 settling), one camera and look for the whole clip. Each clip is retargeted as ``retarget CLIP``
-does (``tracking.ClipTracker``: the person followed, refinement warm-started, keypoints filtered,
+does (``tracking.ClipTracker``: the person followed, each frame refined, keypoints filtered,
 garment and camera smoothed over ``video.smooth_sigma`` frames), feed-forward and refined, and
 scored per frame against the truth (2D error, 3D error: smoothing that lags real motion shows up
 there); Eq. 9 is taken on the canonical garments, the truth's own value next to it (a smooth but

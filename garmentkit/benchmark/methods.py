@@ -85,7 +85,7 @@ class Methods:
         ``benchmark.refine_time_budget_s``)."""
         if name not in self._retargeters:
             budget = self.bench.refine_time_budget_s
-            cfg = updated(self.cfg, {"refine": {"time_budget_s": budget, "warm_time_budget_s": budget}})
+            cfg = updated(self.cfg, {"refine": {"time_budget_s": budget, "frame_time_budget_s": budget}})
             self._retargeters[name] = Retargeter(cfg, self.generator.bundle, self.context.frontend, self.checkpoints[name])
         return self._retargeters[name]
 

@@ -60,8 +60,9 @@ def retarget(
 
     Examples: `garmentkit retarget` (the embedded photo), `garmentkit retarget me.jpg garment=longsleeve --texture denim.png`.
 
-    A video clip is retargeted frame by frame, each frame's refinement warm-started from the previous
-    one's (`video.every`, `video.max_frames`): overlay.mp4, frames/NNNNN.obj, cameras.json, video.json.
+    A video clip is retargeted whole, frame by frame, the person followed and the garment and camera
+    smoothed over a few frames (`video.every`, `video.max_frames`, `video.smooth_sigma`): overlay.mp4,
+    frames/NNNNN.obj, cameras.json, video.json, viewer.html.
 
     Many photos (`garmentkit retarget photos/ garment=tshirt --out OUT/ --jobs 2`): one result folder
     per photo under OUT, with OUT/summary.csv and OUT/summary.json; run it again to finish a stopped batch.
@@ -177,7 +178,9 @@ def _retarget_video(clip_path: Path, overrides: list[str], out: Path | None, per
 def _echo_video_summary(summary: dict, loaded: float) -> None:
     """The video result in a few lines: frames, speed, losses, temporal stability."""
     s, stability = summary, summary["temporal_stability"]
-    mode = "refined, warm-started from the previous frame" if s["refined"] else "feed-forward, no refinement"
+    mode = "refined" if s["refined"] else "feed-forward, no refinement"
+    coherence = s["coherence"]
+    mode += f", smoothed over {coherence['smooth_sigma_frames']:g} frames" if coherence["smooth_sigma_frames"] else ", not smoothed"
     typer.echo(f"garment      {s['garment']} (checkpoint {s['checkpoint']})")
     typer.echo(f"frames       {s['frames']} of the clip's {s['clip_frames']} (every {s['every']}, video.max_frames={s['max_frames']}): "
                f"{s['retargeted']} retargeted, {len(s['skipped'])} without a person")

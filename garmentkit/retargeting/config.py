@@ -13,8 +13,8 @@ class RefineConfig:
     with ``phase3_contact_weight``·L_c + L_d at ``phase3_lr_scale`` (camera, deformation) times
     their learning rates (the paper's 0.01 and 0.1). A phase ends when the loss changed by less than
     ``tolerance`` (relative) over ``patience`` iterations, or at its iteration cap; all phases
-    together stop at ``time_budget_s`` (``warm_time_budget_s`` and ``warm_iterations`` when warm-started
-    from the previous video frame). ``rigidity_weight`` keeps each edge's length near the
+    together stop at ``time_budget_s`` (a video frame: ``frame_iterations`` and ``frame_time_budget_s``,
+    and no refit). ``rigidity_weight`` keeps each edge's length near the
     feed-forward prediction's (squared relative change), so the garment cannot collapse or blow up;
     ``scale_prior_weight`` keeps the camera scale near the feed-forward one (squared log ratio), for
     photos where few contact regions are seen (an upper body: neck and shoulders only);
@@ -48,7 +48,7 @@ class RefineConfig:
 
     enabled: bool = True
     iterations: list[int] = values_field(10, 10, 40)  # caps of phases 1, 2, 3 (3: on the annotated photos, issue 20)
-    warm_iterations: list[int] = values_field(5, 5, 15)  # caps when warm-started (the next video frame)
+    frame_iterations: list[int] = values_field(5, 5, 15)  # caps of a video frame
     lr_camera: float = 2e-3  # Adam on the camera head
     lr_deformation: float = 1e-3  # Adam on the deformation head
     phase3_lr_scale: list[float] = values_field(0.01, 0.1)  # camera, deformation (paper)
@@ -73,10 +73,10 @@ class RefineConfig:
     tolerance: float = 1e-3
     patience: int = 5
     time_budget_s: float = 3.0  # a cap for slow machines (the slowest annotated photo: 1.9 s with detection, 2-core CPU)
-    warm_time_budget_s: float = 0.2  # the budget of a warm-started frame (video: keeps >= 2 frames/s)
+    frame_time_budget_s: float = 0.3  # the budget of a video frame (keeps >= 2 frames/s with detection alongside)
 
     def __post_init__(self) -> None:
-        for name in ("iterations", "warm_iterations"):
+        for name in ("iterations", "frame_iterations"):
             caps = getattr(self, name)
             require(len(caps) == 3 and all(0 <= n <= 10_000 for n in caps), f"refine.{name}",
                     "must be three iteration caps in 0..10000 (phases 1, 2, 3)")
@@ -98,7 +98,7 @@ class RefineConfig:
         require(0 <= self.restart_outside_share <= 1, "refine.restart_outside_share", "must be a share in [0, 1] (1: never refit)")
         require(self.restart_contact_below_pct > 0, "refine.restart_contact_below_pct", "must be positive (% of the crop)")
         require(1 <= self.restart_camera_lr_scale <= 100, "refine.restart_camera_lr_scale", "must be in 1..100")
-        for name in ("time_budget_s", "warm_time_budget_s"):
+        for name in ("time_budget_s", "frame_time_budget_s"):
             require(getattr(self, name) > 0, f"refine.{name}", "must be positive")
 
 
@@ -127,12 +127,16 @@ class VideoConfig:
     overlay video. ``keypoint_min_cutoff_hz`` and ``keypoint_beta``: the One-Euro filter of the
     detector's keypoints (in units of the person's box; 0 Hz: off); ``smooth_sigma``: the Gaussian
     window (frames) over which each frame's garment and camera are averaged with its neighbours'
-    (0: off; it holds ceil(3 sigma) frames back). Chosen on the benchmark's rendered clips, where the
+    (0: off; it holds ceil(3 sigma) frames back). ``warm_start``: each frame's refinement starts from
+    the previous frame's refined heads (the paper's warm start) instead of CRNet's own prediction;
+    with the window doing the smoothing, starting afresh fits each frame better (a wrong basin does
+    not carry over). Chosen on the benchmark's rendered clips, where the
     truth is known (docs/video.md)."""
 
     every: int = 1  # retarget every N-th frame of the clip; the overlay video plays at the clip's fps / N
     max_frames: int = 0  # stop after this many frames (after the stride); 0: the whole clip
     overlay_side: int = 640  # longest side of overlay.mp4, pixels (the clip's own size if smaller)
+    warm_start: bool = False  # refine each frame from the previous frame's heads (the paper), not from CRNet's own
     smooth_sigma: float = 1.5  # frames
     keypoint_min_cutoff_hz: float = 4.0  # (1 Hz lagged: 2D error +0.6 points on a dev clip)
     keypoint_beta: float = 20.0

@@ -169,17 +169,18 @@ class Refiner:
             change = metrics.edge_change_pct(self.losses.template + delta, self.losses.template, self.edges)
             return {**self.losses.percent(delta, camera, targets), "edge_change_pct": float(change[0])}
 
-    def run(self, batch: dict[str, torch.Tensor], start: Heads | None = None) -> Refinement:
+    def run(self, batch: dict[str, torch.Tensor], start: Heads | None = None, frame: bool = False) -> Refinement:
         """Refine for one photo (``photo.as_batch(photo_arrays(...))``); ``start``: heads to begin
-        from (a previous frame's), else the model's."""
+        from (a previous frame's), else the model's; ``frame``: a video frame (``frame_iterations``
+        within ``frame_time_budget_s``, no refit)."""
         with one_thread():
-            return self._run(batch, start)
+            return self._run(batch, start, frame)
 
-    def _run(self, batch: dict[str, torch.Tensor], start: Heads | None) -> Refinement:
+    def _run(self, batch: dict[str, torch.Tensor], start: Heads | None, frame: bool) -> Refinement:
         began = time.perf_counter()
         with torch.no_grad():
             features = self.model.features(batch["inputs"])
-        cfg, warm = self.cfg, start is not None
+        cfg = self.cfg
         own = Heads.of(self.model)
         start = start or Heads.of(self.model, self.hem, self.offsets)  # ``_fit`` refines a copy
         targets = PhotoTargets.of(batch)
@@ -190,11 +191,11 @@ class Refiner:
             own_delta, own_camera = own(features)
         fit = PhotoFit(features, targets, self._lengths(self.losses.template + own_delta), own_camera[:, 5], batch.get("outside"),
                        batch.get("outside_clothing"))
-        deadline = began + (cfg.warm_time_budget_s if warm else cfg.time_budget_s)
-        caps = cfg.warm_iterations if warm else cfg.iterations
+        deadline = began + (cfg.frame_time_budget_s if frame else cfg.time_budget_s)
+        caps = cfg.frame_iterations if frame else cfg.iterations
         heads, iterations = self._fit(start, fit, cfg.lr_camera, caps, deadline)
         objective = self._final_objective(heads, fit)
-        if not warm and cfg.enabled and self._wants_refit(heads, fit):
+        if not frame and cfg.enabled and self._wants_refit(heads, fit):
             bold, bold_iterations = self._fit(start, fit, cfg.lr_camera * cfg.restart_camera_lr_scale, [2 * caps[0], *caps[1:]], deadline)
             bold_objective = self._final_objective(bold, fit)
             if bold_objective < objective:

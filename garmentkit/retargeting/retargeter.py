@@ -103,11 +103,13 @@ class Retargeter:
         return result
 
     def fit(self, image: np.ndarray, detection: DetectionResult, refine: bool = True,
-            previous: "Retargeted | None" = None) -> Retargeted:
+            previous: "Retargeted | None" = None, warm_start: bool = True) -> Retargeted:
         """CRNet (and refinement) on a photo the front end has already seen: ``run`` without the
-        detection (the benchmark detects once and fits several methods)."""
+        detection (the benchmark detects once and fits several methods). With ``previous`` (the last
+        video frame's result) it is refined as a video frame (``RefineConfig.frame_iterations``),
+        from ``previous``'s refined heads when ``warm_start``."""
         seconds = {}
-        start = previous.heads if previous is not None else None
+        start = previous.heads if previous is not None and warm_start else None
         tick = time.perf_counter()
         # a person without clothing found (or an empty --mask) fits with the contacts alone: the arrays'
         # ``has_clothing`` gives L_d weight 0 (export warns, see ``export.fit_warnings``)
@@ -117,7 +119,7 @@ class Retargeter:
         seconds["crnet"] = time.perf_counter() - tick
         refinement = None
         if refine and self.refine_cfg.enabled:
-            refinement = self.refiner.run(batch, start)
+            refinement = self.refiner.run(batch, start, frame=previous is not None)
             seconds["refine"] = refinement.seconds
             final_delta, final_camera = refinement.delta.numpy(), refinement.camera.numpy()
             before, after, iterations = refinement.before, refinement.after, refinement.iterations

@@ -1,5 +1,6 @@
-"""A clip's frames in, temporally coherent results out: the person followed, each frame's refinement
-warm-started from the previous frame's, its keypoints filtered over time (``OneEuroFilter``), and
+"""A clip's frames in, temporally coherent results out: the person followed, each frame refined as a
+video frame (from CRNet's own prediction, or with ``video.warm_start`` from the previous frame's
+refined heads), its keypoints filtered over time (``OneEuroFilter``), and
 the fitted garment and camera smoothed over a centred window of frames (``WindowSmoother``).
 
 ``ClipTracker.push`` takes the frames in order and gives back the frames whose window is complete
@@ -107,11 +108,11 @@ class ClipTracker:
         """Fit the oldest detected frame (warm-started from the previous fit) and pass it to the window."""
         frame, clip_frame, rgb, future = self.detected.popleft()
         detection, seconds = future.result()
-        warm = self.previous is not None and self.previous.heads is not None
+        warm = self.cfg.warm_start and self.previous is not None and self.previous.heads is not None
         if isinstance(detection, str):
             result: Retargeted | str = detection
         else:
-            result = self.retargeter.fit(rgb, detection, self.refine, self.previous)
+            result = self.retargeter.fit(rgb, detection, self.refine, self.previous, self.cfg.warm_start)
             result.seconds = {"detect": seconds, **result.seconds}
         self.previous = None if isinstance(result, str) else result
         return self.smoother.push(ClipFrame(frame, clip_frame, rgb, result, warm))

@@ -1,16 +1,19 @@
-"""Retarget a video clip frame by frame, each frame's refinement warm-started from the previous one's.
+"""Retarget a whole video clip (or ``video.max_frames`` of it), frame by frame, made coherent in time.
 
-Every ``video.every``-th frame (at most ``video.max_frames``) goes through ``Retargeter.run`` with
-``previous=`` the previous frame's result: its person is followed (one detector pass,
-``Frontend.follow``) and its refined heads warm-start the refinement (the paper's warm start); a
-frame without a person is skipped and the next found frame starts cold. One folder is written atomically:
+Every ``video.every``-th frame goes through ``tracking.ClipTracker``: its person is followed from the
+previous frame (one detector pass, ``Frontend.follow``), its keypoints filtered over time, its garment
+refined as a video frame, and the garment and camera averaged over a centred window of frames
+(``video.smooth_sigma``); a frame without a person is skipped (it cuts the window). Frames are
+streamed: only the window and every ``viewer_stride``-th frame's mesh and photo (for the viewer) are
+held, so a clip of thousands of frames fits in memory. One folder is written atomically:
 
 - ``overlay.mp4``: the garment drawn over each frame (skipped frames plain), at the clip's fps / stride;
 - ``frames/NNNNN.obj``: the garment in that frame's photo camera frame (``PhotoCamera.to_mesh_frame``),
   in the template's vertex order, so frames compare vertex to vertex (NNNNN = overlay frame);
 - ``cameras.json``: each frame's ``PhotoCamera.as_json()`` (null where skipped);
 - ``viewer.html``: the frames played in the browser, textured, over each frame's photo (``viewing``);
-- ``video.json``: per-frame timings and L_c / L_d before and after refinement, the skipped frames,
+- ``video.json``: per-frame timings and L_c / L_d before and after refinement (of the frame's own fit,
+  before the window), the skipped frames,
   ``warnings`` (per frame and for the clip: frames without clothing found, fitted with L_c alone),
   frames per second, and the temporal stability (paper Eq. 9, ``metrics.temporal_stability``) of
   the canonical garment M = template + ΔM (the paper's measure) and of the exported camera-frame meshes.
@@ -307,6 +310,8 @@ def _summary(retargeter: Retargeter, clip: Clip, cfg: VideoConfig, options: Vide
     return {
         "clip": str(clip.path), "garment": retargeter.bundle.name, "checkpoint": str(retargeter.checkpoint),
         "refined": options.refine and retargeter.refine_cfg.enabled, "clip_fps": clip.fps, "clip_frames": clip.frame_count,
+        "coherence": {"warm_start": cfg.warm_start, "smooth_sigma_frames": cfg.smooth_sigma,
+                      "keypoint_filter": {"min_cutoff_hz": cfg.keypoint_min_cutoff_hz, "beta": cfg.keypoint_beta}},
         "clip_size": {"width": clip.size[0], "height": clip.size[1]}, "every": cfg.every, "max_frames": cfg.max_frames,
         "overlay": {"file": OVERLAY_FILE, "fps": clip.fps / cfg.every, "width": size[0], "height": size[1], "frames": len(records)},
         "frames": len(records), "retargeted": track.retargeted,

@@ -55,7 +55,7 @@ def clip_rows(summary: dict) -> list[tuple[str, str]]:
     """The panel's numbers of a ``video.json``."""
     stability = summary["temporal_stability"]
     smooth = {kind: "n/a" if stability[kind]["mean"] is None else f"{stability[kind]['mean']:.3f}" for kind in ("canonical", "camera")}
-    return [("garment", summary["garment"]), ("refined", "yes, warm-started" if summary["refined"] else "no (feed-forward)"),
+    return [("garment", summary["garment"]), ("refined", "yes, each frame" if summary["refined"] else "no (feed-forward)"),
             ("frames", f"{summary['retargeted']} of {summary['frames']} retargeted, {len(summary['skipped'])} without a person"),
             ("speed", f"{summary['frames_per_second']:.2f} frames/s"), *_mean_losses(summary),
             ("stability (Eq. 9)", f"{smooth['canonical']} 3D garment, {smooth['camera']} meshes (1 = smooth)")]
