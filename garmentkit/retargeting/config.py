@@ -73,7 +73,7 @@ class RefineConfig:
     tolerance: float = 1e-3
     patience: int = 5
     time_budget_s: float = 3.0  # a cap for slow machines (the slowest annotated photo: 1.9 s with detection, 2-core CPU)
-    frame_time_budget_s: float = 0.3  # the budget of a video frame (keeps >= 2 frames/s with detection alongside)
+    frame_time_budget_s: float = 0.2  # the budget of a video frame (keeps >= 2 frames/s; dev clips: 2D error 5.91 % against 5.87 at 0.3 s)
 
     def __post_init__(self) -> None:
         for name in ("iterations", "frame_iterations"):
