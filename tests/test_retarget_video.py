@@ -116,7 +116,7 @@ def test_a_short_clip_is_retargeted_frame_by_frame(tmp_path):
     assert len(cameras) == CLIP_FRAMES and all(c["camera"]["focal_px_per_m"] > 0 for c in cameras)
     summary = json.loads((out / "video.json").read_text())
     assert summary["frames"] == summary["retargeted"] == CLIP_FRAMES and summary["skipped"] == []
-    assert summary["refined"] and not any(r["warm_start"] for r in summary["per_frame"])  # each frame refined afresh (video.warm_start)
+    assert summary["refined"] and not any(r["warm_start"] for r in summary["per_frame"])  # each frame afresh (video.warm_start)
     for kind in ("canonical", "camera"):
         mean = summary["temporal_stability"][kind]["mean"]
         assert math.isfinite(mean) and mean >= 1.0

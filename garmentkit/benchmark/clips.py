@@ -45,7 +45,7 @@ DEFAULT_RATE = 25.0
 #: Part of the stored clips' key: 2, the clips retargeted by ``ClipTracker`` and scored per frame.
 CLIPS_VERSION = 2
 #: The ``video`` settings that change a clip's result (part of the stored clips' key).
-SMOOTHING_KEYS = ("smooth_sigma", "keypoint_min_cutoff_hz", "keypoint_beta")
+SMOOTHING_KEYS = ("warm_start", "smooth_sigma", "keypoint_min_cutoff_hz", "keypoint_beta")
 
 
 @dataclass

@@ -120,6 +120,10 @@ class ExportConfig:
         require(self.doubt_contact_pct > 0, "export.doubt_contact_pct", "must be positive (% of the crop)")
 
 
+#: What a video frame's refinement takes from the previous frame's (``VideoConfig.warm_start``).
+WARM_STARTS = ("none", "camera", "heads")
+
+
 @dataclass
 class VideoConfig:
     """``retarget CLIP.mp4``: which frames are retargeted (each warm-started from the previous one's
@@ -127,16 +131,16 @@ class VideoConfig:
     overlay video. ``keypoint_min_cutoff_hz`` and ``keypoint_beta``: the One-Euro filter of the
     detector's keypoints (in units of the person's box; 0 Hz: off); ``smooth_sigma``: the Gaussian
     window (frames) over which each frame's garment and camera are averaged with its neighbours'
-    (0: off; it holds ceil(3 sigma) frames back). ``warm_start``: each frame's refinement starts from
-    the previous frame's refined heads (the paper's warm start) instead of CRNet's own prediction;
-    with the window doing the smoothing, starting afresh fits each frame better (a wrong basin does
-    not carry over). Chosen on the benchmark's rendered clips, where the
+    (0: off; it holds ceil(3 sigma) frames back). ``warm_start``: what each frame's refinement takes
+    from the previous frame's refined heads: ``none`` (each frame afresh from CRNet's own prediction:
+    a wrong fit does not carry over), ``camera`` (its camera head) or ``heads`` (both: the paper's
+    warm start). Chosen on the benchmark's rendered clips, where the
     truth is known (docs/video.md)."""
 
     every: int = 1  # retarget every N-th frame of the clip; the overlay video plays at the clip's fps / N
     max_frames: int = 0  # stop after this many frames (after the stride); 0: the whole clip
     overlay_side: int = 640  # longest side of overlay.mp4, pixels (the clip's own size if smaller)
-    warm_start: bool = False  # refine each frame from the previous frame's heads (the paper), not from CRNet's own
+    warm_start: str = "none"  # none | camera | heads (docs/method.md, "Video": camera won on the dev clips, lost on the test clips)
     smooth_sigma: float = 1.5  # frames
     keypoint_min_cutoff_hz: float = 4.0  # (1 Hz lagged: 2D error +0.6 points on a dev clip)
     keypoint_beta: float = 20.0
@@ -146,6 +150,7 @@ class VideoConfig:
         require(1 <= self.every <= 10_000, "video.every", "must be in 1..10000")
         require(self.max_frames >= 0, "video.max_frames", "must be >= 0 (0: the whole clip)")
         require(64 <= self.overlay_side <= 4096, "video.overlay_side", "must be in 64..4096 pixels")
+        require(self.warm_start in WARM_STARTS, "video.warm_start", f"must be one of {', '.join(WARM_STARTS)}")
         require(0 <= self.smooth_sigma <= 30, "video.smooth_sigma", "must be in 0..30 frames (0: off)")
         require(0 <= self.keypoint_min_cutoff_hz <= 100, "video.keypoint_min_cutoff_hz", "must be in 0..100 Hz (0: off)")
         require(0 <= self.keypoint_beta <= 1000, "video.keypoint_beta", "must be in 0..1000")

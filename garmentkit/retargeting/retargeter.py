@@ -6,7 +6,7 @@ photos or video frames reuse them; ``garmentkit.retarget`` (the Python API) and 
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -85,6 +85,14 @@ class Retargeter:
             return self.frontend.follow(image, classes, previous, person, box)
         return self.frontend.run(image, classes, mask=mask, person=person, box=box)
 
+    def _start(self, previous: "Retargeted | None", warm_start: str) -> Heads | None:
+        """The heads a video frame's refinement starts from (None: CRNet's own)."""
+        if previous is None or previous.heads is None or warm_start == "none":
+            return None
+        if warm_start == "camera":
+            return replace(Heads.of(self.model, self.refiner.hem, self.refiner.offsets), camera=previous.heads.camera)
+        return previous.heads
+
     @torch.no_grad()
     def _feed_forward(self, batch: dict[str, torch.Tensor]) -> tuple[np.ndarray, np.ndarray]:
         out = self.model(batch["inputs"])
@@ -103,13 +111,14 @@ class Retargeter:
         return result
 
     def fit(self, image: np.ndarray, detection: DetectionResult, refine: bool = True,
-            previous: "Retargeted | None" = None, warm_start: bool = True) -> Retargeted:
+            previous: "Retargeted | None" = None, warm_start: str = "heads") -> Retargeted:
         """CRNet (and refinement) on a photo the front end has already seen: ``run`` without the
         detection (the benchmark detects once and fits several methods). With ``previous`` (the last
         video frame's result) it is refined as a video frame (``RefineConfig.frame_iterations``),
-        from ``previous``'s refined heads when ``warm_start``."""
+        starting from ``previous``'s refined heads (``warm_start``: ``heads``), its camera head alone
+        (``camera``) or neither (``none``; ``VideoConfig.warm_start``)."""
         seconds = {}
-        start = previous.heads if previous is not None and warm_start else None
+        start = self._start(previous, warm_start)
         tick = time.perf_counter()
         # a person without clothing found (or an empty --mask) fits with the contacts alone: the arrays'
         # ``has_clothing`` gives L_d weight 0 (export warns, see ``export.fit_warnings``)

@@ -1,6 +1,6 @@
 """A clip's frames in, temporally coherent results out: the person followed, each frame refined as a
-video frame (from CRNet's own prediction, or with ``video.warm_start`` from the previous frame's
-refined heads), its keypoints filtered over time (``OneEuroFilter``), and
+video frame (afresh from CRNet's own prediction, or from the previous frame's refined camera or
+heads: ``video.warm_start``), its keypoints filtered over time (``OneEuroFilter``), and
 the fitted garment and camera smoothed over a centred window of frames (``WindowSmoother``).
 
 ``ClipTracker.push`` takes the frames in order and gives back the frames whose window is complete
@@ -108,7 +108,7 @@ class ClipTracker:
         """Fit the oldest detected frame (warm-started from the previous fit) and pass it to the window."""
         frame, clip_frame, rgb, future = self.detected.popleft()
         detection, seconds = future.result()
-        warm = self.cfg.warm_start and self.previous is not None and self.previous.heads is not None
+        warm = self.cfg.warm_start != "none" and self.previous is not None and self.previous.heads is not None
         if isinstance(detection, str):
             result: Retargeted | str = detection
         else:
