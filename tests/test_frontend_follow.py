@@ -89,4 +89,4 @@ def test_a_fresh_look_after_a_lost_follow_takes_the_person_nearest_the_last_box(
 
     people = [Seen((0, 0, 500, 900)), Seen((1200, 300, 1500, 900))]  # largest first
     assert nearest_person(people, (1150, 280, 1450, 890)) == 1
-    assert nearest_person(people, (10, 0, 480, 880)) == 0 and nearest_person([], (0, 0, 1, 1)) is None
+    assert nearest_person(people, (10, 0, 480, 880)) == 0

@@ -98,15 +98,21 @@ def _needs_a_checkpoint() -> None:
         pytest.skip("no trained tshirt checkpoint (garmentkit pipeline garment=tshirt)")
 
 
-@pytest.mark.slow
-def test_a_short_clip_is_retargeted_frame_by_frame(tmp_path):
+def _retarget_dance(tmp_path: Path, *extra: str) -> tuple[subprocess.CompletedProcess, Path]:
+    """``retarget`` of the dance clip's first ``CLIP_FRAMES`` frames into ``tmp_path/out`` (skips without the
+    clip or a checkpoint); the process, after asserting it succeeded, and the result folder."""
     if not DANCE.is_file():
         pytest.skip(f"{DANCE} is not beside the checkout")
     _needs_a_checkpoint()
-    clip = _write_clip(tmp_path / "dance.mp4", _dance_frames(CLIP_FRAMES))
     out = tmp_path / "out"
-    result = _retarget(clip, out)
+    result = _retarget(_write_clip(tmp_path / "dance.mp4", _dance_frames(CLIP_FRAMES)), out, *extra)
     assert result.returncode == 0, result.stderr
+    return result, out
+
+
+@pytest.mark.slow
+def test_a_short_clip_is_retargeted_frame_by_frame(tmp_path):
+    result, out = _retarget_dance(tmp_path)
     assert "frames/s" in result.stdout and "stability" in result.stdout
     assert count_frames(out / "overlay.mp4") == CLIP_FRAMES
     meshes = sorted((out / "frames").glob("*.obj"))
@@ -126,13 +132,7 @@ def test_a_short_clip_is_retargeted_frame_by_frame(tmp_path):
 
 @pytest.mark.slow
 def test_a_long_clip_keeps_a_strided_viewer_and_the_same_person(tmp_path):
-    if not DANCE.is_file():
-        pytest.skip(f"{DANCE} is not beside the checkout")
-    _needs_a_checkpoint()
-    clip = _write_clip(tmp_path / "dance.mp4", _dance_frames(CLIP_FRAMES))
-    out = tmp_path / "out"
-    result = _retarget(clip, out, "video.viewer_frames=3", "video.smooth_sigma=0")
-    assert result.returncode == 0, result.stderr
+    _, out = _retarget_dance(tmp_path, "video.viewer_frames=3", "video.smooth_sigma=0")
     assert (out / "viewer.html").read_text().count('"poses":') == 3  # every 2nd of the 6 frames (each frame's data has one)
     summary = json.loads((out / "video.json").read_text())
     assert [r["detection_pass"] for r in summary["per_frame"]][1:] == ["followed"] * (CLIP_FRAMES - 1)

@@ -85,11 +85,9 @@ class DetectionResult:
         }
 
 
-def nearest_person(people: list, box: tuple[float, float, float, float]) -> int | None:
-    """Index of the person (``find_people``'s, largest first) whose box centre is nearest ``box``'s
-    centre; None when nobody is seen."""
-    if not people:
-        return None
+def nearest_person(people: list, box: tuple[float, float, float, float]) -> int:
+    """Index of the person (``find_people``'s, largest first, at least one) whose box centre is
+    nearest ``box``'s centre."""
     centre = np.array([(box[0] + box[2]) / 2, (box[1] + box[3]) / 2])
     return int(np.argmin([np.linalg.norm(np.array([(b[0] + b[2]) / 2, (b[1] + b[3]) / 2]) - centre) for b in (p.box for p in people)]))
 
@@ -113,7 +111,10 @@ class Frontend:
     settings: Any  # the ``detect`` config section (garmentkit.config_schema.DetectConfig)
     clothing_name: str = "skin"
 
-    def _choose(self, image: np.ndarray, person: int | None, box: Sequence[float] | None) -> tuple[PosePass, list, int | None]:
+    def _choose(self, image: np.ndarray, person: int | None, box: Sequence[float] | None,
+                near: tuple[float, float, float, float] | None = None) -> tuple[PosePass, list, int | None]:
+        """The pass of the person picked by ``box``, else by index ``person``, else the one nearest
+        the box ``near`` (a video's lost person), else the largest; the people seen; the index."""
         work, padding = self.settings.work_resolution, self.settings.pass_padding
         people = find_people(self.detector, image, work, padding)
         if box is not None:
@@ -123,7 +124,7 @@ class Frontend:
             return found, people, None
         if not people:
             raise InputError("no person found in the image")
-        index = 0 if person is None else person
+        index = person if person is not None else nearest_person(people, near) if near is not None else 0
         if not 0 <= index < len(people):
             raise InputError(f"--person {index}: {len(people)} people seen (indices 0..{len(people) - 1}, largest first)")
         chosen = people[index]
@@ -133,14 +134,16 @@ class Frontend:
         return found, people, index
 
     def run(self, image: np.ndarray, classes: Sequence[str], mask: np.ndarray | None = None,
-            person: int | None = None, box: Sequence[float] | None = None) -> DetectionResult:
-        """Detect on an (H, W, 3) uint8 RGB ``image``; ``mask`` is a user's (H, W) bool clothing mask."""
+            person: int | None = None, box: Sequence[float] | None = None, *,
+            near: tuple[float, float, float, float] | None = None) -> DetectionResult:
+        """Detect on an (H, W, 3) uint8 RGB ``image``; ``mask`` is a user's (H, W) bool clothing mask;
+        without ``person`` or ``box``, the person nearest the box ``near`` (else the largest)."""
         _check_image(image)
         if mask is not None and mask.shape != image.shape[:2]:
             raise InputError(f"clothing mask is {mask.shape[1]}x{mask.shape[0]} but the image is {image.shape[1]}x{image.shape[0]}")
         timings: dict[str, float] = {}
         start = time.perf_counter()
-        first, people, index = self._choose(image, person, box)
+        first, people, index = self._choose(image, person, box, near)
         timings["people_and_first_pass"] = (time.perf_counter() - start) * 1000
         tick = time.perf_counter()
         final, which, scores = first, "first", {"first": first.score}
@@ -164,10 +167,7 @@ class Frontend:
         start = time.perf_counter()
         found = run_pass(self.detector, image, self._framing(previous.person_box))
         if found is None or not moved_little(previous.keypoints, found.keypoints, previous.person_box):
-            if person is None and box is None:
-                person = nearest_person(find_people(self.detector, image, self.settings.work_resolution, self.settings.pass_padding),
-                                        previous.person_box)
-            return self.run(image, classes, None, person, box)
+            return self.run(image, classes, None, person, box, near=previous.person_box)
         timings = {"followed_pass": (time.perf_counter() - start) * 1000}
         return self._finish(image, classes, None, found, previous.people, previous.person_index, "followed",
                             {"followed": found.score}, timings, start)

@@ -160,6 +160,10 @@ class Refiner:
                               PhaseWeights(cfg.phase3_contact_weight, cfg.silhouette_weight, person[2], clothing[2])]
         _warm_up_optimizer()
 
+    def fresh_heads(self) -> Heads:
+        """The model's own heads with the hem length and free offsets at their start (refinement fits a copy)."""
+        return Heads.of(self.model, self.hem, self.offsets)
+
     def _lengths(self, vertices: torch.Tensor) -> torch.Tensor:
         return (vertices[:, self.edges[:, 0]] - vertices[:, self.edges[:, 1]]).norm(dim=-1).clamp(min=1e-9)
 
@@ -182,7 +186,7 @@ class Refiner:
             features = self.model.features(batch["inputs"])
         cfg = self.cfg
         own = Heads.of(self.model)
-        start = start or Heads.of(self.model, self.hem, self.offsets)  # ``_fit`` refines a copy
+        start = start or self.fresh_heads()  # ``_fit`` refines a copy
         targets = PhotoTargets.of(batch)
         with torch.no_grad():
             delta, camera = start(features)

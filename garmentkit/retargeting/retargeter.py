@@ -90,7 +90,7 @@ class Retargeter:
         if previous is None or previous.heads is None or warm_start == "none":
             return None
         if warm_start == "camera":
-            return replace(Heads.of(self.model, self.refiner.hem, self.refiner.offsets), camera=previous.heads.camera)
+            return replace(self.refiner.fresh_heads(), camera=previous.heads.camera)
         return previous.heads
 
     @torch.no_grad()

@@ -176,7 +176,11 @@ class Track:
     cameras: list[dict | None] = field(default_factory=list)
     meshes: dict[int, np.ndarray] = field(default_factory=dict)
     photos: dict[int, bytes] = field(default_factory=dict)
-    retargeted: int = 0
+
+    @property
+    def retargeted(self) -> int:
+        """Frames with a garment so far."""
+        return sum(r["skipped"] is None for r in self.records)
 
 
 @dataclass
@@ -252,7 +256,6 @@ def _keep(track: Track, frame: int, result: Retargeted, staging: Path) -> None:
     track.cameras.append({"frame": frame, "camera": result.photo_camera.as_json()})
     if frame % track.viewer_stride == 0 or not track.meshes:  # (the first one also gives the viewer its garment)
         track.meshes[frame] = mesh.astype(np.float32)
-    track.retargeted += 1
     write_obj(staging / FRAMES_DIR / f"{frame:05d}.obj", mesh, result.bundle.faces)
 
 
