@@ -62,5 +62,7 @@ def sample_generator(cfg: GarmentkitConfig) -> SampleGenerator:
 
 def retargeter(cfg: GarmentkitConfig, checkpoint: Path | None = None) -> Retargeter:
     """The retargeter of ``cfg.garment`` with its checkpoint (``checkpoint``, or the registered or
-    shipped one) and the configured front end."""
-    return Retargeter(cfg, load_garment(cfg.garment), build_frontend(cfg), checkpoint)
+    shipped one; ``universal.use`` says when the universal model serves instead) and the configured
+    front end."""
+    return Retargeter(cfg, load_garment(cfg.garment), build_frontend(cfg), checkpoint,
+                      functools.partial(load_body_model, cfg.body.model))

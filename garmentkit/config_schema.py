@@ -19,6 +19,7 @@ from garmentkit.model.config import LossConfig, ModelConfig
 from garmentkit.retargeting.config import ExportConfig, RefineConfig, VideoConfig
 from garmentkit.synth.config import SynthConfig
 from garmentkit.train.config import TrainConfig
+from garmentkit.universal.config import UniversalConfig
 
 
 @dataclass
@@ -51,6 +52,7 @@ class GarmentkitConfig:
     refine: RefineConfig = field(default_factory=RefineConfig)
     export: ExportConfig = field(default_factory=ExportConfig)
     video: VideoConfig = field(default_factory=VideoConfig)
+    universal: UniversalConfig = field(default_factory=UniversalConfig)
     benchmark: BenchmarkConfig = field(default_factory=BenchmarkConfig)
     pipeline: PipelineConfig = field(default_factory=PipelineConfig)
 

@@ -41,6 +41,7 @@ LAYERS: list[tuple[str, set[str]]] = [
     ("data", {"data"}),
     ("photo", {"photo"}),
     ("train", {"train"}),
+    ("universal", {"universal"}),
     ("evaluate/retargeting", {"evaluate", "retargeting"}),
     ("seam", {"seam"}),
     ("benchmark", {"benchmark"}),

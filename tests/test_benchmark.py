@@ -7,9 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from garmentkit.benchmark.bodyfit import BodyFitter, dress
+from garmentkit.universal.bodyfit import BodyFitter, dress
 from garmentkit.benchmark.clips import render_clip, true_stability
-from garmentkit.benchmark.config import BenchmarkConfig, BodyFitConfig
+from garmentkit.benchmark.config import BenchmarkConfig
+from garmentkit.universal.config import BodyFitConfig
 from garmentkit.benchmark.methods import Methods
 from garmentkit.benchmark.results import MethodStore
 from garmentkit.benchmark.scoring import PhotoTruth
@@ -67,7 +68,7 @@ def test_a_rendered_clip_moves_smoothly_and_is_reproducible(generator):
 def test_bad_benchmark_values_are_refused_by_name():
     with pytest.raises(ConfigError, match="benchmark.methods"):
         BenchmarkConfig(methods=["crnet-magic"])
-    with pytest.raises(ConfigError, match="benchmark.bodyfit.lr"):
+    with pytest.raises(ConfigError, match="bodyfit.lr"):
         BodyFitConfig(lr=0.0)
     with pytest.raises(ConfigError, match="benchmark.num_images"):
         load_config(["benchmark.num_images=0"])

@@ -137,10 +137,10 @@ def test_cli_bad_input_is_one_line(args, message, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
-def test_a_garment_without_a_checkpoint_names_the_pipeline_command(monkeypatch):
+def test_a_garment_without_a_checkpoint_names_the_pipeline_command_when_crnet_is_asked_for(monkeypatch):
     monkeypatch.setattr(retargeter, "find_checkpoint", lambda bundle: None)
     with pytest.raises(InputError, match=r"no trained checkpoint; make one with `garmentkit pipeline garment=sleeveless`"):
-        retargeter.Retargeter(load_config(["garment=sleeveless"]), load_garment("sleeveless"), frontend=None)
+        retargeter.Retargeter(load_config(["garment=sleeveless", "universal.use=crnet"]), load_garment("sleeveless"), frontend=None)
 
 
 def test_result_json_warns_when_refinement_leaves_the_contacts_far_from_their_keypoints(sample_state, tmp_path):

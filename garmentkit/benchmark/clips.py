@@ -79,7 +79,7 @@ def render_clip(generator: SampleGenerator, seed: int, index: int, count: int, s
     garments = np.stack([generator.solver.solve(bodies[t], transforms[t]).vertices for t in range(count)]).astype(np.float32)
     keypoints = body2d.body_keypoints_3d(state.keypoints[0].numpy(), list(body.keypoint_names))
     points = np.concatenate([bodies[:, ::8].reshape(-1, 3), garments[:, ::8].reshape(-1, 3)])
-    camera, _ = generator.frame_camera(rng, points, keypoints)
+    camera, _ = generator.framer.frame(rng, points, keypoints)
     camera = Camera(camera.euler, camera.translation * CLIP_ZOOM, camera.scale * CLIP_ZOOM)
     look = Look.draw(rng, size, varied=True)
     frames = [draw_person(body, generator.bundle, bodies[t], garments[t], camera, look, size)[0] for t in range(count)]

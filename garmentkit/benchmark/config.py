@@ -7,14 +7,16 @@ Kept free of heavy imports (Warp, the body model): the config schema imports it 
 from dataclasses import dataclass, field
 
 from garmentkit.config_checks import require, values_field
+from garmentkit.universal.config import BodyFitConfig
 
 #: Seeds of benchmark photos start here: the synthesize stage draws shard seeds far below it.
 BENCHMARK_SEED = 9_000_000
 #: A development set for choosing settings (``benchmark.seed=8000000``): tune on it, never on the test seed.
 DEV_SEED = 8_000_000
-#: Every method the benchmark knows, in table order (``benchmark.methods`` picks among them).
-METHODS = ("bodyfit", "bodyfit+clothing", "crnet-synthetic", "crnet-synthetic+refine", "crnet-contact",
-           "crnet-contact+refine", "crnet-full", "crnet-full+refine")
+#: Every method the benchmark knows, in table order (``benchmark.methods`` picks among them). ``oracle``
+#: is no method: the true body and camera, dressed by the synthesis solver (synthetic photos only).
+METHODS = ("oracle", "bodyfit", "bodyfit+clothing", "universal", "universal+refine", "crnet-synthetic", "crnet-synthetic+refine",
+           "crnet-contact", "crnet-contact+refine", "crnet-full", "crnet-full+refine")
 
 
 @dataclass
@@ -47,31 +49,6 @@ class ClothConfig:
         require(self.contact_stiffness > 0 and self.friction >= 0, "benchmark.cloth.contact_stiffness", "must be positive (friction >= 0)")
         require(self.particle_radius > 0 and self.contact_gap > 0 and self.push_out >= 0, "benchmark.cloth.particle_radius",
                 "radii and gaps must be positive")
-
-
-@dataclass
-class BodyFitConfig:
-    """Iterations and weights of the fit (all energies in normalised crop units)."""
-
-    yaw_hypotheses: int = 8  # initial yaws, evenly spaced; the best two go on to the full fit
-    camera_iterations: int = 60
-    pose_iterations: int = 120
-    silhouette_iterations: int = 80
-    lr: float = 0.05
-    keypoint_sigma: float = 0.03  # detector noise, normalised crop units (the crop spans 2)
-    pose_prior_weight: float = 0.5
-    shape_prior_weight: float = 0.5
-    silhouette_weight: float = 1.0
-    silhouette_sigma: float = 0.02
-    body_points: int = 1500  # body vertices the silhouette terms use (evenly strided)
-    boundary_points: int = 300
-
-    def __post_init__(self) -> None:
-        require(self.yaw_hypotheses >= 1, "benchmark.bodyfit.yaw_hypotheses", "must be >= 1")
-        for name in ("camera_iterations", "pose_iterations", "silhouette_iterations"):
-            require(getattr(self, name) >= 0, f"benchmark.bodyfit.{name}", "must be >= 0")
-        for name in ("lr", "keypoint_sigma", "silhouette_sigma"):
-            require(getattr(self, name) > 0, f"benchmark.bodyfit.{name}", "must be > 0")
 
 
 @dataclass

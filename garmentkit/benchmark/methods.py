@@ -2,8 +2,10 @@
 
 Rows (``benchmark.config.METHODS``): ``bodyfit`` (anny fitted to the detection, the template
 skinned to it: the paper's SMPLify column), ``bodyfit+clothing`` (the synthesis solver on the
-fitted body: "SMPLify + clothing") and CRNet of each training ablation (``synthetic``, ``contact``,
-``full``), feed-forward and refined. Work two rows share runs once per photo (one body fit for both
+fitted body: "SMPLify + clothing"), ``universal`` (the garment-agnostic model's body and camera,
+draped by the synthesis solver; ``+refine``: its body fitted to the detection from there, draped,
+refined) and CRNet of each training ablation (``synthetic``, ``contact``, ``full``), feed-forward and
+refined. Work two rows share runs once per photo (one body fit for both
 body-fit rows, one CRNet pass for an ablation's two rows); each row's seconds are its own path
 (detection excluded: every method starts from the same detection, timed apart).
 """
@@ -15,7 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from garmentkit.benchmark.ablations import fine_tune
-from garmentkit.benchmark.bodyfit import BodyFitter, dress
+from garmentkit.universal.bodyfit import BodyFitter, dress
+from garmentkit.universal.model import META_FILE, SHIPPED
 from garmentkit.benchmark.config import BenchmarkConfig
 from garmentkit.config_checks import updated
 from garmentkit.errors import InputError
@@ -32,6 +35,9 @@ REFINED = "+refine"
 #: GrabCut, refinement's phase 3 with the clothing containment, hem length and free offsets).
 METHODS_VERSION = 4
 BODY_FIT_ROWS = ("bodyfit", "bodyfit+clothing")
+UNIVERSAL = "universal"
+#: The truth's row (``SyntheticSource.oracle``): how much error is left when the body and camera are exact.
+ORACLE = "oracle"
 
 
 @dataclass
@@ -59,7 +65,7 @@ class Methods:
         bundle = generator.bundle
         for method in self.bench.methods:
             name = ablation(method)
-            if method in BODY_FIT_ROWS or name in self.checkpoints:
+            if method in (*BODY_FIT_ROWS, ORACLE) or name in self.checkpoints or name == UNIVERSAL:
                 continue
             folder = getattr(self.bench.checkpoints, name)
             if not folder and self.bench.train_images:
@@ -81,12 +87,16 @@ class Methods:
         self._fitter: BodyFitter | None = None
 
     def retargeter(self, name: str) -> Retargeter:
-        """The retargeter of ablation ``name``; refinement runs to its iteration caps (see
-        ``benchmark.refine_time_budget_s``)."""
+        """The retargeter of ablation ``name`` (or of the universal model, ``universal``); refinement
+        runs to its iteration caps (see ``benchmark.refine_time_budget_s``)."""
         if name not in self._retargeters:
             budget = self.bench.refine_time_budget_s
             cfg = updated(self.cfg, {"refine": {"time_budget_s": budget, "frame_time_budget_s": budget}})
-            self._retargeters[name] = Retargeter(cfg, self.generator.bundle, self.context.frontend, self.checkpoints[name])
+            if name == UNIVERSAL:
+                cfg = updated(cfg, {"universal": {"use": UNIVERSAL}})
+                self._retargeters[name] = Retargeter(cfg, self.generator.bundle, self.context.frontend, body=self.context.body_factory)
+            else:
+                self._retargeters[name] = Retargeter(cfg, self.generator.bundle, self.context.frontend, self.checkpoints[name])
         return self._retargeters[name]
 
     def main_ablation(self) -> str | None:
@@ -104,30 +114,40 @@ class Methods:
     def key(self, method: str) -> dict:
         """What a method's result depends on besides the photo (hashed into its results folder)."""
         common = {"method": method, "version": METHODS_VERSION, "detect": asdict(self.cfg.detect)}
+        if method == ORACLE:
+            return {**common, "solver": asdict(self.cfg.synth.solver)}
         if method in BODY_FIT_ROWS:
             return {**common, "bodyfit": asdict(self.cfg.benchmark.bodyfit),
                     "solver": asdict(self.cfg.synth.solver), "body": self.cfg.body.model}
+        refined = {"refine": asdict(self.cfg.refine), "loss": asdict(self.cfg.loss), "refine_time_budget_s": self.bench.refine_time_budget_s}
+        if ablation(method) == UNIVERSAL:
+            checkpoint = Path(self.cfg.universal.checkpoint) if self.cfg.universal.checkpoint else SHIPPED
+            return {**common, **refined, "checkpoint": str(checkpoint.resolve()), "step_meta": (checkpoint / META_FILE).read_text(),
+                    "bodyfit": asdict(self.cfg.universal.bodyfit), "solver": asdict(self.cfg.synth.solver), "body": self.cfg.body.model}
         checkpoint = self.checkpoints[ablation(method)]
-        return {**common, "checkpoint": str(checkpoint.resolve()), "step_meta": (checkpoint / "checkpoint.json").read_text(),
-                "refine": asdict(self.cfg.refine), "loss": asdict(self.cfg.loss),
-                "refine_time_budget_s": self.bench.refine_time_budget_s}
+        return {**common, **refined, "checkpoint": str(checkpoint.resolve()), "step_meta": (checkpoint / "checkpoint.json").read_text()}
 
-    def run(self, methods: list[str], image: np.ndarray, detection: DetectionResult) -> dict[str, MethodOutput]:
-        """The outputs of ``methods`` on one detected photo (shared work done once)."""
+    def run(self, methods: list[str], image: np.ndarray, detection: DetectionResult,
+            oracle: tuple[np.ndarray, np.ndarray] | None = None) -> dict[str, MethodOutput]:
+        """The outputs of ``methods`` on one detected photo (shared work done once); ``oracle``: the
+        truth's garment and camera, for the oracle row."""
         out: dict[str, MethodOutput] = {}
+        if ORACLE in methods:
+            out[ORACLE] = MethodOutput(*oracle, 0.0)
         if any(m in BODY_FIT_ROWS for m in methods):
             fit = self.fitter.fit(detection)
             for row, garment in dress(self.generator.solver, fit).items():
                 vertices, seconds = garment
                 out[BODY_FIT_ROWS[0] if row == "skinned" else BODY_FIT_ROWS[1]] = MethodOutput(vertices, fit.camera, fit.seconds + seconds)
-        for name in dict.fromkeys(ablation(m) for m in methods if m not in BODY_FIT_ROWS):
-            refined_row, plain_row = f"crnet-{name}{REFINED}", f"crnet-{name}"
+        for name in dict.fromkeys(ablation(m) for m in methods if m not in (*BODY_FIT_ROWS, ORACLE)):
+            plain_row = name if name == UNIVERSAL else f"crnet-{name}"
+            refined_row = f"{plain_row}{REFINED}"
             refine = refined_row in methods
             tick = time.perf_counter()
             result = self.retargeter(name).fit(image, detection, refine=refine)
             total = time.perf_counter() - tick
-            crnet = result.seconds["crnet"]
-            out[plain_row] = MethodOutput(result.feed_forward["vertices"], result.feed_forward["camera"], crnet)
+            # the universal path's feed-forward seconds include the refined row's body fit when both run
+            out[plain_row] = MethodOutput(result.feed_forward["vertices"], result.feed_forward["camera"], result.seconds[result.model])
             if refine:
                 out[refined_row] = MethodOutput(result.vertices, result.camera, total)
         return {m: out[m] for m in methods}

@@ -15,6 +15,7 @@ import torch
 from garmentkit.benchmark.dataset import SET_VERSION, BenchmarkSet
 from garmentkit.benchmark.scoring import SCORING_VERSION, PhotoTruth
 from garmentkit.errors import InputError
+from garmentkit.frontend.crop import CropTransform
 from garmentkit.frontend.detect import DetectionResult
 from garmentkit.frontend.image_io import load_image
 from garmentkit.garment.bundle import GarmentBundle
@@ -22,7 +23,7 @@ from garmentkit.model.photo_losses import PhotoLosses, PhotoTargets
 from garmentkit.photo import as_batch, photo_arrays
 from garmentkit.retargeting.drawing import render_in_photo
 from garmentkit.retargeting.export import masks_measures
-from garmentkit.retargeting.photo_camera import PhotoCamera
+from garmentkit.retargeting.photo_camera import PhotoCamera, camera_on_crop
 from garmentkit.synth.dataset_plan import config_hash, dataset_key
 from garmentkit.synth.sample import SampleGenerator
 from garmentkit.train.real import IMAGE_SUFFIXES
@@ -57,6 +58,13 @@ class SyntheticSource:
             size = (photo.image.shape[1], photo.image.shape[0])
             self._truth = {name: PhotoTruth.of(photo.truth, size, self.bundle, self.body_faces)}
         return self._truth[name]
+
+    def oracle(self, name: str, detection: DetectionResult) -> tuple[np.ndarray, np.ndarray]:
+        """The oracle row's garment: the synthesis solver's drape on the photo's true body (M, 3),
+        seen by the true camera, re-expressed on the detection's crop (6,)."""
+        truth = self.photos.load(int(name)).truth
+        width = detection.image_size[0]
+        return truth["synthesis_vertices"], camera_on_crop(truth["camera"], CropTransform(0, 0, width, width), detection.crop)
 
     def score(self, name: str, detection: DetectionResult, vertices: np.ndarray, camera: np.ndarray) -> dict[str, float]:
         return self.truth(name).score(vertices, PhotoCamera.of(camera, detection.crop, detection.image_size), self.bundle)

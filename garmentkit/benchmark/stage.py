@@ -18,7 +18,7 @@ from garmentkit.atomic import write_png, write_text_atomic
 from garmentkit.benchmark.annotated import AnnotatedSource
 from garmentkit.benchmark.clips import measure_stability
 from garmentkit.benchmark.config import BenchmarkConfig
-from garmentkit.benchmark.methods import REFINED, Methods
+from garmentkit.benchmark.methods import ORACLE, REFINED, Methods
 from garmentkit.benchmark.report import (ANNOTATED_MEASURES, REAL_MEASURES, SYNTHETIC_MEASURES, figure, markdown_table, person_box, speed_line,
                                          stability_table, summarise)
 from garmentkit.benchmark.results import MethodStore
@@ -148,11 +148,12 @@ def _detected(summary: dict[str, dict]) -> str:
 
 def _evaluate(source, methods: Methods, frontend, bundle: GarmentBundle, results: Path, progress: bool) -> dict[str, MethodStore]:
     """Each method's results on ``source``, after running what is missing."""
-    stores = {m: MethodStore(results, source.key, m, methods.key(m), {"source": source.key}) for m in methods.names}
+    names = [m for m in methods.names if m != ORACLE or hasattr(source, "oracle")]  # the truth's row: where truth is
+    stores = {m: MethodStore(results, source.key, m, methods.key(m), {"source": source.key}) for m in names}
     classes = bundle.spec.segmentation_classes
     for name in tqdm(source.names, desc=f"benchmark {source.key}", unit="photo", disable=not progress, dynamic_ncols=True):
-        pending = [m for m in methods.names if not stores[m].done(name)]
-        stale = [m for m in methods.names if m not in pending and stores[m].stale(name, source.scoring)]
+        pending = [m for m in names if not stores[m].done(name)]
+        stale = [m for m in names if m not in pending and stores[m].stale(name, source.scoring)]
         if not pending and not stale:
             continue
         image = source.image(name)
@@ -167,7 +168,8 @@ def _evaluate(source, methods: Methods, frontend, bundle: GarmentBundle, results
             stored = stores[m].load(name, arrays=True)
             stores[m].update(name, {**stored.record, **source.score(name, detection, stored.vertices, stored.camera_vector)})
         detect_s = sum(detection.timings_ms.values()) / 1000.0
-        outputs = methods.run(pending, image, detection) if pending else {}
+        oracle = source.oracle(name, detection) if ORACLE in pending else None
+        outputs = methods.run(pending, image, detection, oracle) if pending else {}
         for m, out in outputs.items():
             record = {"detected": True, "seconds": out.seconds, "detect_s": detect_s,
                       **source.score(name, detection, out.vertices, out.camera)}

@@ -25,13 +25,14 @@ _registered: list[bool] = []
 def _register_commands() -> None:
     """Add the built-in commands, then each plugin's (one plugin at a time: a broken one is skipped
     with a warning line); a second call adds nothing."""
-    from garmentkit.cli import add_garment, benchmark, builtin_garments, detect, garments, pipeline, retarget, setup, stages, synthesize, train, view
+    from garmentkit.cli import add_garment, benchmark, builtin_garments, detect, garments, pipeline, retarget, setup, stages, synthesize, train, universal, view
     from garmentkit.plugins.manager import call_plugin, implementers, plugin_manager
 
     if _registered:
         return
     _registered.append(True)
-    for module in (add_garment, benchmark, builtin_garments, detect, garments, pipeline, retarget, setup, stages, synthesize, train, view):
+    for module in (add_garment, benchmark, builtin_garments, detect, garments, pipeline, retarget, setup, stages, synthesize, train, universal,
+                   view):
         module.register(app)
     pm = plugin_manager()
     for plugin in implementers(pm, "register_commands"):

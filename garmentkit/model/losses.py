@@ -31,6 +31,23 @@ def to_crop_pixels(distance: torch.Tensor | float, resolution: int) -> torch.Ten
     return distance * (resolution / 2.0)
 
 
+def camera_terms(camera: torch.Tensor, yaw_sincos: torch.Tensor, target_camera: torch.Tensor, cfg: LossConfig) -> dict[str, torch.Tensor]:
+    """The camera's L_s terms of predicted cameras (B, 6) and unit yaws (B, 2) against targets (B, 6)
+    (``supervised_loss`` says what each is); also the universal model's."""
+    yaw = target_camera[:, 0]
+    return {
+        "yaw": (yaw_sincos - torch.stack([yaw.sin(), yaw.cos()], dim=1)).square().sum(dim=1).mean(),
+        "angles": (camera[:, 1:3] - target_camera[:, 1:3]).square().mean() / cfg.angle_scale_rad**2,
+        "translation": (camera[:, 3:5] - target_camera[:, 3:5]).square().mean() / cfg.translation_scale**2,
+        "scale": (camera[:, 5].log() - target_camera[:, 5].log()).square().mean() / cfg.log_scale_scale**2,
+    }
+
+
+def camera_weights(cfg: LossConfig) -> dict[str, float]:
+    """The weights of ``camera_terms``."""
+    return {"yaw": cfg.yaw_weight, "angles": cfg.angle_weight, "translation": cfg.translation_weight, "scale": cfg.scale_weight}
+
+
 def supervised_loss(pred: CRNetOutput, target_delta: torch.Tensor, target_camera: torch.Tensor, cfg: LossConfig,
                     target_coefficients: torch.Tensor | None = None,
                     projection: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None) -> dict[str, torch.Tensor]:
@@ -47,16 +64,9 @@ def supervised_loss(pred: CRNetOutput, target_delta: torch.Tensor, target_camera
     over projection_scale² (the paper's 2D error as a loss: it lets camera and ΔM errors cancel in
     the image). ``total`` is the weighted sum.
     """
-    yaw = target_camera[:, 0]
-    terms = {
-        "delta": (pred.delta - target_delta).square().sum(dim=-1).mean() / cfg.delta_scale_m**2,
-        "yaw": (pred.yaw_sincos - torch.stack([yaw.sin(), yaw.cos()], dim=1)).square().sum(dim=1).mean(),
-        "angles": (pred.camera[:, 1:3] - target_camera[:, 1:3]).square().mean() / cfg.angle_scale_rad**2,
-        "translation": (pred.camera[:, 3:5] - target_camera[:, 3:5]).square().mean() / cfg.translation_scale**2,
-        "scale": (pred.camera[:, 5].log() - target_camera[:, 5].log()).square().mean() / cfg.log_scale_scale**2,
-    }
-    weights = {"delta": cfg.delta_weight, "yaw": cfg.yaw_weight, "angles": cfg.angle_weight,
-               "translation": cfg.translation_weight, "scale": cfg.scale_weight}
+    terms = {"delta": (pred.delta - target_delta).square().sum(dim=-1).mean() / cfg.delta_scale_m**2,
+             **camera_terms(pred.camera, pred.yaw_sincos, target_camera, cfg)}
+    weights = {"delta": cfg.delta_weight, **camera_weights(cfg)}
     if target_coefficients is not None and pred.coefficients is not None:
         terms["coefficients"] = (pred.coefficients - target_coefficients).square().mean()
         weights["coefficients"] = cfg.coefficient_weight

@@ -76,3 +76,14 @@ class PhotoCamera:
             "canonical_to_mesh": (TO_OPENGL @ self.rotation).tolist(),
             "canonical_frame": "garmentkit canonical: metres, Z up, body faces -Y, pelvis at the origin",
         }
+
+
+def camera_on_crop(camera: np.ndarray, source: CropTransform, target: CropTransform) -> np.ndarray:
+    """A camera vector (6,) on crop ``source`` of a photo, as the same camera on crop ``target``."""
+    moved = np.asarray(camera, np.float64).copy()
+    half_source, half_target = source.side / 2.0, target.side / 2.0
+    principal = np.array([source.x0, source.y0]) + half_source * (1.0 + moved[3:5])
+    moved[3:5] = (principal - np.array([target.x0, target.y0])) / half_target - 1.0
+    moved[5] *= half_source / half_target
+    return moved.astype(np.float32)
+

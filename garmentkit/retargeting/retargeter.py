@@ -5,22 +5,24 @@ photos or video frames reuse them; ``garmentkit.retarget`` (the Python API) and 
 """
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 import torch
 
+from garmentkit.body.model import BodyModel
 from garmentkit.errors import InputError
 from garmentkit.frontend.detect import DetectionResult, Frontend
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.model.photo_losses import PhotoTargets
 from garmentkit.photo import as_batch, outside_clothing_distance, outside_distance, photo_arrays
 from garmentkit.retargeting.photo_camera import PhotoCamera
+from garmentkit.retargeting.predictors import CRNetPredictor, UniversalPredictor
 from garmentkit.retargeting.refine import Heads, Refiner
 from garmentkit.retargeting.result import RetargetState
-from garmentkit.train.checkpoint import find_checkpoint, load_checkpoint
+from garmentkit.train.checkpoint import find_checkpoint
 
 
 @dataclass
@@ -43,11 +45,12 @@ class Retargeted:
     refined: bool
     seconds: dict[str, float] = field(default_factory=dict)
     heads: Heads | None = None
+    model: str = "crnet"  # which predictor gave the first fit: ``crnet`` or ``universal``
 
     def state(self) -> RetargetState:
         """What export needs of this result (no network)."""
         d = self.detection
-        measures = {"before": self.before, "after": self.after, "iterations": self.iterations, "refined": self.refined,
+        measures = {"model": self.model, "before": self.before, "after": self.after, "iterations": self.iterations, "refined": self.refined,
                     "seconds": self.seconds, "detection": d.summary()}
         return RetargetState(garment=self.bundle.name, image=self.image, vertices=self.vertices, camera=self.camera,
                              feed_forward_vertices=self.feed_forward["vertices"], feed_forward_camera=self.feed_forward["camera"],
@@ -56,20 +59,29 @@ class Retargeted:
 
 
 class Retargeter:
-    """``bundle`` with its checkpoint (``checkpoint``, or the registered or shipped one) and the
-    front end, ready for photos; ``cfg`` is the typed config (its ``loss`` and ``refine`` sections).
-    ``garmentkit.components.retargeter(cfg)`` builds the configured one."""
+    """``bundle`` with the model that gives its first fit and the front end, ready for photos; ``cfg``
+    is the typed config (its ``loss``, ``refine`` and ``universal`` sections). The model
+    (``universal.use``): the garment's own CRNet (``checkpoint``, or the registered or shipped one), or
+    the universal model for any garment (``auto``: when the garment has no checkpoint), which needs
+    ``body()``, the configured body model. ``garmentkit.components.retargeter(cfg)`` builds the
+    configured one."""
 
-    def __init__(self, cfg, bundle: GarmentBundle, frontend: Frontend, checkpoint: Path | None = None) -> None:
+    def __init__(self, cfg, bundle: GarmentBundle, frontend: Frontend, checkpoint: Path | None = None,
+                 body: Callable[[], BodyModel] | None = None) -> None:
         self.cfg = cfg
         self.bundle = bundle
         folder = checkpoint or find_checkpoint(self.bundle)
-        if folder is None:
+        use = cfg.universal.use
+        if use == "universal" or (use == "auto" and folder is None and body is not None):
+            self.predictor = UniversalPredictor(cfg, bundle, body(), Path(cfg.universal.checkpoint) if cfg.universal.checkpoint else None)
+        elif folder is None:
             raise InputError(f"garment '{self.bundle.name}' has no trained checkpoint; make one with "
-                             f"`garmentkit pipeline garment={self.bundle.name}`")
-        self.model, self.meta = load_checkpoint(Path(folder), self.bundle)
-        self.checkpoint = Path(folder)
-        self.resolution = int(self.meta.model["resolution"])
+                             f"`garmentkit pipeline garment={self.bundle.name}` (or retarget with universal.use=universal)")
+        else:
+            self.predictor = CRNetPredictor(Path(folder), self.bundle)
+        self.model = self.predictor.model
+        self.checkpoint = self.predictor.checkpoint
+        self.resolution = self.predictor.resolution
         self.loss_cfg = cfg.loss
         self.refine_cfg = cfg.refine
         self.refiner = Refiner(self.model, self.bundle, self.loss_cfg, self.refine_cfg)
@@ -87,16 +99,11 @@ class Retargeter:
 
     def _start(self, previous: "Retargeted | None", warm_start: str) -> Heads | None:
         """The heads a video frame's refinement starts from (None: CRNet's own)."""
-        if previous is None or previous.heads is None or warm_start == "none":
-            return None
+        if previous is None or previous.heads is None or warm_start == "none" or self.predictor.name == "universal":
+            return None  # (the universal path's heads hold the previous frame's drape: each frame is draped afresh)
         if warm_start == "camera":
             return replace(self.refiner.fresh_heads(), camera=previous.heads.camera)
         return previous.heads
-
-    @torch.no_grad()
-    def _feed_forward(self, batch: dict[str, torch.Tensor]) -> tuple[np.ndarray, np.ndarray]:
-        out = self.model(batch["inputs"])
-        return out.delta[0].numpy(), out.camera[0].numpy()
 
     def run(self, image: np.ndarray, mask: np.ndarray | None = None, person: int | None = None,
             box: Sequence[float] | None = None, refine: bool = True, previous: "Retargeted | None" = None) -> Retargeted:
@@ -119,13 +126,13 @@ class Retargeter:
         (``camera``) or neither (``none``; ``VideoConfig.warm_start``)."""
         seconds = {}
         start = self._start(previous, warm_start)
-        tick = time.perf_counter()
         # a person without clothing found (or an empty --mask) fits with the contacts alone: the arrays'
         # ``has_clothing`` gives L_d weight 0 (export warns, see ``export.fit_warnings``)
         arrays = photo_arrays(detection, self.resolution, allow_no_clothing=True)
         batch = as_batch({**arrays, "outside": outside_distance(detection), "outside_clothing": outside_clothing_distance(detection)})
-        delta, camera = self._feed_forward(batch)
-        seconds["crnet"] = time.perf_counter() - tick
+        prediction = self.predictor.predict(batch, detection, refine and self.refine_cfg.enabled)
+        delta, camera = prediction.delta, prediction.camera
+        seconds.update(prediction.seconds)
         refinement = None
         if refine and self.refine_cfg.enabled:
             refinement = self.refiner.run(batch, start, frame=previous is not None)
@@ -142,4 +149,4 @@ class Retargeter:
             photo_camera=PhotoCamera.of(final_camera, detection.crop, detection.image_size),
             feed_forward={"vertices": self.template + delta, "camera": camera}, before=before, after=after,
             iterations=iterations, refined=refinement is not None, seconds=seconds,
-            heads=refinement.heads if refinement is not None else None)
+            heads=refinement.heads if refinement is not None else None, model=self.predictor.name)

@@ -54,8 +54,9 @@ def config_hash(key: dict) -> str:
     return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:12]
 
 
-def parse_shards(spec: str, count: int) -> list[int]:
-    """Shard indices from ``all``, ``7``, ``3-7`` or ``0-9,20-29`` (ranges inclusive)."""
+def parse_shards(spec: str, count: int, key: str = "synth.shards") -> list[int]:
+    """Shard indices from ``all``, ``7``, ``3-7`` or ``0-9,20-29`` (ranges inclusive); ``key``: the
+    config key named in errors."""
     if str(spec).strip() == "all":
         return list(range(count))
     chosen: set[int] = set()
@@ -64,9 +65,9 @@ def parse_shards(spec: str, count: int) -> list[int]:
             low, _, high = part.strip().partition("-")
             first, last = int(low), int(high or low)
         except ValueError:
-            raise ConfigError(f"bad value for config key 'synth.shards': '{spec}' (use all, 7, 3-7 or 0-9,20-29)") from None
+            raise ConfigError(f"bad value for config key '{key}': '{spec}' (use all, 7, 3-7 or 0-9,20-29)") from None
         if not 0 <= first <= last < count:
-            raise ConfigError(f"bad value for config key 'synth.shards': '{part.strip()}' is not a range within 0-{count - 1} ({count} shards)")
+            raise ConfigError(f"bad value for config key '{key}': '{part.strip()}' is not a range within 0-{count - 1} ({count} shards)")
         chosen.update(range(first, last + 1))
     return sorted(chosen)
 

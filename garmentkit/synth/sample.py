@@ -37,12 +37,13 @@ import torch
 
 from garmentkit import body2d
 from garmentkit.body.model import BodyModel
-from garmentkit.camera import Camera, project, rotation_matrix, to_camera, to_pixels
+from garmentkit.camera import project, rotation_matrix, to_pixels
 from garmentkit.errors import BundleError
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.render.raycast import Mesh, Scene, weak_perspective_rays
 from garmentkit.body.poses import PoseSampler
 from garmentkit.synth.body_surface import BodySurfaces
+from garmentkit.synth.framing import PersonFramer
 from garmentkit.synth.samplers import CameraSampler
 from garmentkit.synth.solver import GarmentSolver
 
@@ -66,14 +67,12 @@ class SampleGenerator:
         self.surfaces = BodySurfaces.of(body)
         self.solver = GarmentSolver(bundle, body, synth.solver, self.surfaces.collision)
         self.poses = PoseSampler(body, synth.pose)
-        self.cameras = CameraSampler(synth.camera, cfg.detect.crop_padding)
+        self.framer = PersonFramer(CameraSampler(synth.camera, cfg.detect.crop_padding), synth.resolution)
         binding = bundle.binding
         if list(binding.keypoint_names) != list(body2d.KEYPOINT_NAMES):
             raise BundleError(f"garment '{bundle.name}' was bound to other keypoints than {body2d.__name__}.KEYPOINT_NAMES; re-derive it")
         self._anchor_weights = binding.region_keypoint_weights.astype(np.float32)
         self._regions = list(binding.regions().values())
-        self._shoulders = [body2d.KP[n] for n in ("left_shoulder", "right_shoulder")]
-        self._hips = [body2d.KP[n] for n in ("left_hip", "right_hip")]
 
     def generate(self, rngs: list[np.random.Generator]) -> list[Sample]:
         """One sample per generator; the body model runs in batches of ``synth.batch_size``."""
@@ -89,45 +88,12 @@ class SampleGenerator:
                                          state.keypoints[i].numpy(), shapes[i], angles[i]))
         return samples
 
-    def frame_camera(self, rng: np.random.Generator, points: np.ndarray, keypoints: np.ndarray) -> tuple[Camera, float | None]:
-        """A camera seeing ``points`` (the person: body and garment) framed like the detector's crop,
-        and for an upper-body framing the photo's bottom edge (normalised crop y), else None.
-
-        Draws: Euler angles, framing jitter, then (if ``upper_body_share`` > 0) the framing choice,
-        so full-body samples are the same as without upper-body framings. The cut lies at the drawn
-        fraction from the shoulders' to the hips' image height (``keypoints``: ``KEYPOINT_NAMES``)."""
-        euler = torch.from_numpy(self.cameras.sample_euler(rng))[None]
-        unit = Camera(euler, torch.zeros(1, 2), torch.ones(1))
-        seen = to_camera(torch.from_numpy(points)[None], unit)[0, :, :2].numpy()
-        factor, shift = self.cameras.jitter(rng)
-        fraction = self.cameras.upper_body_cut(rng)
-        extent, cut = np.concatenate([seen.min(0), seen.max(0)]), None
-        if fraction is not None:
-            joints = to_camera(torch.from_numpy(keypoints)[None], unit)[0, :, 1].numpy()
-            shoulder, hip = float(joints[self._shoulders].mean()), float(joints[self._hips].mean())
-            line = shoulder + fraction * (hip - shoulder)
-            upper = self.cameras.cut_extent(seen, line) if hip > shoulder else None
-            if upper is not None:  # else (hips not below the shoulders in the image: not seen so far) full body
-                extent, cut = upper, line
-        translation, scale = self.cameras.place(extent, factor, shift)
-        cut_y = None if cut is None else float(scale * cut + translation[1])
-        return Camera(euler, torch.from_numpy(translation)[None], torch.tensor([scale])), cut_y
-
-    def _keypoint_visibility(self, pixels: np.ndarray, cut_px: float | None) -> np.ndarray:
-        """(K,) the detector-convention score (``body2d``'s one visibility rule): 1 for keypoints in
-        the photo (inside the crop and above the photo's bottom edge ``cut_px``, if any), else 0.
-        Self-occlusion does not count: the detector scores an occluded keypoint as there."""
-        in_photo = ((pixels >= 0) & (pixels < self.synth.resolution)).all(axis=1)
-        if cut_px is not None:
-            in_photo &= pixels[:, 1] < cut_px
-        return in_photo.astype(np.float32)
-
     def _one(self, rng: np.random.Generator, body_vertices: np.ndarray, transforms: np.ndarray,
              keypoints: np.ndarray, shape: np.ndarray, angles: np.ndarray) -> Sample:
         deformed = self.solver.solve(body_vertices, transforms)
         garment = deformed.vertices
         selected = body2d.body_keypoints_3d(keypoints, list(self.body.keypoint_names))  # detector convention
-        camera, cut = self.frame_camera(rng, np.concatenate([body_vertices, garment]), selected)
+        camera, cut = self.framer.frame(rng, np.concatenate([body_vertices, garment]), selected)
         resolution = self.synth.resolution
         cut_px = None if cut is None else float(to_pixels(torch.tensor(cut), resolution))
 
@@ -146,7 +112,7 @@ class SampleGenerator:
 
         arrays = {
             "keypoints": pixels.astype(np.float32),
-            "visibility": self._keypoint_visibility(pixels, cut_px),
+            "visibility": self.framer.keypoint_visibility(pixels, cut_px),
             "person_mask": mesh_id >= 0,
             "garment_mask": mesh_id == 1,
             "delta": (garment - self.bundle.vertices).astype(np.float32),

@@ -22,7 +22,7 @@ import torch.nn.functional as F
 
 from garmentkit import body2d
 from garmentkit.body.model import BodyModel
-from garmentkit.benchmark.config import BodyFitConfig
+from garmentkit.universal.config import BodyFitConfig
 from garmentkit.body.poses import PoseSampler
 from garmentkit.camera import Camera, project
 from garmentkit.frontend.detect import DetectionResult
@@ -33,6 +33,16 @@ from garmentkit.synth.solver import GarmentSolver
 MODE_SUFFIX = "_mode"
 #: Draws of the synthesize stage's distributions the prior is fitted on (fixed seed).
 PRIOR_SAMPLES, PRIOR_SEED = 4000, 20_201
+
+
+@dataclass
+class BodyStart:
+    """Where a fit starts instead of the mean body's yaw search: pose angles
+    (``PoseSampler.angle_names``, degrees), body shape (``body.shape_names``) and camera (6,)."""
+
+    angles: np.ndarray
+    shape: np.ndarray
+    camera: np.ndarray
 
 
 @dataclass
@@ -60,6 +70,10 @@ class GaussianPrior:
     def value(self, z: torch.Tensor) -> torch.Tensor:
         return self.mean + z @ self.chol.T
 
+    def whiten(self, value: torch.Tensor) -> torch.Tensor:
+        """The z (B, D) of values (B, D): ``value(whiten(v)) == v``."""
+        return torch.linalg.solve_triangular(self.chol, (value - self.mean).T, upper=False).T
+
 
 class BodyFitter:
     """Fits ``body`` to detections with the synthesize stage's pose and shape draws as the prior."""
@@ -79,8 +93,10 @@ class BodyFitter:
         shape = self.shape_prior.value(z_shape).clamp(0.0, 1.0)
         return self.body.forward(self.poses.transforms(angles), shape), angles, shape
 
-    def fit(self, detection: DetectionResult) -> BodyFit:
-        """The body and camera that best explain ``detection`` (its crop's keypoints and person mask)."""
+    def fit(self, detection: DetectionResult, start: BodyStart | None = None) -> BodyFit:
+        """The body and camera that best explain ``detection`` (its crop's keypoints and person mask),
+        from ``start`` (e.g. the universal model's prediction: stages 2 and 3 only) or else from the
+        mean body seen from each of ``yaw_hypotheses`` yaws."""
         cfg, tick = self.cfg, time.perf_counter()
         crop = detection.body2d
         target = torch.from_numpy(crop.keypoints * (2.0 / crop.size) - 1.0).float()
@@ -100,18 +116,12 @@ class BodyFitter:
                 total = total + cfg.silhouette_weight * silhouette.energy(uv) / cfg.silhouette_sigma
             return total
 
-        # (1) camera alone on the mean body, from each initial yaw; closed-form scale and shift first
-        count = cfg.yaw_hypotheses
-        z_pose, z_shape = torch.zeros(count, int(self.fitted.sum())), torch.zeros(count, len(self.body.shape_names))
-        with torch.no_grad():
-            mean_state, _, _ = self._bodies(z_pose[:1], z_shape[:1])
-        yaws = torch.arange(count) * (2 * math.pi / count)
-        camera = torch.stack([_initial_camera(mean_state, float(y), names, target, weight) for y in yaws])
-        state = _expand(mean_state, count)
-        camera = _optimise([camera], lambda: energy(state, camera, z_pose, z_shape, False), cfg.camera_iterations, cfg.lr)
-        with torch.no_grad():
-            keep = energy(state, camera, z_pose, z_shape, False).argsort()[:2]
-        camera, z_pose, z_shape = camera[keep].detach().clone(), z_pose[keep].clone(), z_shape[keep].clone()
+        if start is None:
+            camera, z_pose, z_shape = self._search(energy, names, target, weight)
+        else:
+            camera = torch.from_numpy(np.asarray(start.camera, np.float32))[None].clone()
+            z_pose = self.pose_prior.whiten(torch.from_numpy(np.asarray(start.angles, np.float32)[self.fitted])[None])
+            z_shape = self.shape_prior.whiten(torch.from_numpy(np.asarray(start.shape, np.float32))[None])
 
         # (2) pose, shape and camera to the keypoints; (3) with the person mask
         for iterations, with_silhouette in ((cfg.pose_iterations, False), (cfg.silhouette_iterations, True)):
@@ -126,6 +136,21 @@ class BodyFitter:
         return BodyFit(vertices=state.vertices[best].numpy(), transforms=state.bone_transforms[best].numpy(),
                        camera=camera[best].detach().numpy().copy(), angles=angles[best].numpy(), shape=shape[best].numpy(),
                        energy=float(final[best]), seconds=time.perf_counter() - tick)
+
+    def _search(self, energy, names: list[str], target: torch.Tensor, weight: torch.Tensor):
+        """Stage 1: the camera alone on the mean body from each initial yaw (closed-form scale and
+        shift first); the best two go on. Returns their cameras and (zero) pose and shape z."""
+        cfg, count = self.cfg, self.cfg.yaw_hypotheses
+        z_pose, z_shape = torch.zeros(count, int(self.fitted.sum())), torch.zeros(count, len(self.body.shape_names))
+        with torch.no_grad():
+            mean_state, _, _ = self._bodies(z_pose[:1], z_shape[:1])
+        yaws = torch.arange(count) * (2 * math.pi / count)
+        camera = torch.stack([_initial_camera(mean_state, float(y), names, target, weight) for y in yaws])
+        state = _expand(mean_state, count)
+        camera = _optimise([camera], lambda: energy(state, camera, z_pose, z_shape, False), cfg.camera_iterations, cfg.lr)
+        with torch.no_grad():
+            keep = energy(state, camera, z_pose, z_shape, False).argsort()[:2]
+        return camera[keep].detach().clone(), z_pose[keep].clone(), z_shape[keep].clone()
 
 
 def dress(solver: GarmentSolver, fit: BodyFit) -> dict[str, tuple[np.ndarray, float]]:
