@@ -126,7 +126,7 @@ def annotated_folder(folder: Path, names: list[str]) -> Path:
 @pytest.mark.slow
 def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
     overrides = ["garment=tshirt", f"benchmark.dir={tmp_path}", "benchmark.num_images=2", "benchmark.size=320",
-                 "benchmark.cloth.seconds=0.2", "benchmark.methods=[bodyfit,bodyfit+clothing,crnet-synthetic,crnet-synthetic+refine]",
+                 "benchmark.cloth.seconds=0.2", "benchmark.methods=[oracle,bodyfit,bodyfit+clothing,universal+refine,crnet-synthetic,crnet-synthetic+refine]",
                  "benchmark.bodyfit.pose_iterations=40", "benchmark.bodyfit.silhouette_iterations=20", "refine.iterations=[5,5,5]",
                  "benchmark.clips=1", "benchmark.clip_frames=4"]
     annotated = (SHARED / "realdata-masks").is_dir()
@@ -137,11 +137,14 @@ def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
     result = BenchmarkStage(stage_context(cfg, progress=False)).run(load_garment("tshirt"))
     report = json.loads((result.folder / "benchmark.json").read_text())
     rows = report["synthetic"]
-    assert list(rows) == ["bodyfit", "bodyfit+clothing", "crnet-synthetic", "crnet-synthetic+refine"]
+    assert list(rows) == ["oracle", "bodyfit", "bodyfit+clothing", "universal+refine", "crnet-synthetic", "crnet-synthetic+refine"]
+    # the truth's body and camera dressed by the synthesis solver: what is left is cloth the solver does not model
+    # (here a drape of 0.2 simulated seconds, far from settled: 2-6 %)
+    assert 0 < rows["oracle"]["error_2d_pct"]["mean"] < 10 and rows["oracle"]["vertex_error_mm"]["mean"] > 0
     for entry in rows.values():
         assert entry["photos"] == 2 and entry["detected"] >= 1
         assert 0 < entry["error_2d_pct"]["mean"] < 30 and 0 < entry["silhouette_iou"]["mean"] <= 1
-        assert entry["seconds"] > 0
+        assert entry["seconds"] > 0 or entry is rows["oracle"]
     results = result.folder / "results" / report["set"]
     assert all(len(list((results / report["results_folders"][m]).glob("*.json"))) == 2 for m in rows)  # where each method's photos are
     table = (result.folder / "benchmark.md").read_text()
@@ -154,7 +157,7 @@ def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
     assert 0 < clip["crnet-synthetic+refine"]["single_photo_error_2d_pct"] < 30  # the same frames alone, as photos
     assert "Temporal stability" in table and "| rendered-00 |" in table
     if annotated:  # scored against the human masks, per method
-        assert list(report["annotated"]) == list(rows)
+        assert list(report["annotated"]) == [m for m in rows if m != "oracle"]  # no truth there
         for entry in report["annotated"].values():
             assert entry["photos"] == 2 and entry["detected"] == 2
             assert all(0 < entry[k]["mean"] <= 1 for k in ("garment_iou", "precision", "recall", "inside_person", "clothing_mask_iou"))
@@ -162,7 +165,7 @@ def test_the_stage_writes_table_and_figure_and_resumes(tmp_path, monkeypatch):
         assert (result.folder / "benchmark_annotated.png").is_file()
 
     # a rerun redoes nothing finished: no method runs; a lost result (a kill mid-photo) is redone alone
-    def refuse(self, methods, image, detection):
+    def refuse(self, methods, image, detection, oracle=None):
         raise AssertionError(f"re-ran {methods}")
 
     monkeypatch.setattr(Methods, "run", refuse)
