@@ -196,6 +196,24 @@ def obj_corner_uvs(path: Path) -> dict[frozenset, dict[tuple, tuple]]:
 
 
 @pytest.mark.slow
+def test_an_added_garment_is_retargeted_at_once_by_the_universal_model(imported, cli, tmp_path):
+    """add-garment, then retarget: no training; the universal model serves, and says so."""
+    import json
+
+    import garmentkit
+
+    photo = Path(garmentkit.__file__).parent / "assets" / "astronaut.jpg"
+    started = time.perf_counter()
+    result = cli("retarget", photo, "garment=ext-tee", "--out", tmp_path / "fit")
+    assert result.exit_code == 0, result.output + repr(result.exception)
+    assert "universal model, no garment training" in result.output
+    measures = json.loads((tmp_path / "fit" / "result.json").read_text())["measures"]
+    assert measures["model"] == "universal" and measures["after"]["Lc_pct"] < measures["before"]["Lc_pct"]
+    assert (tmp_path / "fit" / "garment.glb").stat().st_size > 0
+    print(f"first retarget of an added garment: {time.perf_counter() - started:.1f} s in-process (CLI runner)")
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("key", list(PARTS), ids=[v[0] for v in PARTS.values()])
 def test_obj_uvs_are_kept_per_face_corner(imported, key):
     bundle, output, _ = imported[key]

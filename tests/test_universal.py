@@ -138,3 +138,38 @@ def test_a_garment_without_a_checkpoint_is_retargeted_by_the_universal_model(mon
     assert result.before["edge_change_pct"] < 15
     done = export(result.state(), fitter.bundle, cfg.export, cfg.loss, tmp_path / "out", None)
     assert json.loads((done.folder / "result.json").read_text())["measures"]["model"] == "universal"
+
+
+def test_a_clip_of_a_garment_without_a_checkpoint_runs_frame_by_frame(monkeypatch):
+    """The video path on the universal model: every frame draped afresh (no warm start from a
+    previous frame's drape), one fit per frame."""
+    monkeypatch.setattr(retargeter, "find_checkpoint", lambda bundle: None)
+    fitter = garmentkit.load("tshirt", overrides=["video.warm_start=heads"])
+    assert fitter.retargeter.predictor.name == "universal"
+    image = cv2.cvtColor(cv2.imread(str(ASTRONAUT)), cv2.COLOR_BGR2RGB)
+    fits = list(fitter.clip([image, image[:, ::-1].copy(), image]))
+    assert len(fits) == 3 and all(f is not None and f.retargeted.model == "universal" for f in fits)
+    # the mirrored frame is fitted on its own: its garment is not the first frame's
+    assert np.abs(fits[1].vertices - fits[0].vertices).max() > 0.01
+
+
+def test_a_missing_or_damaged_universal_checkpoint_is_one_clear_error(tmp_path):
+    from garmentkit.errors import InputError
+    import shutil
+
+    with pytest.raises(InputError, match="is not a universal-model checkpoint"):
+        load_universal(tmp_path)
+    damaged = shutil.copytree(SHIPPED, tmp_path / "damaged")
+    (damaged / "model.safetensors").write_bytes((SHIPPED / "model.safetensors").read_bytes()[:1000])
+    with pytest.raises(InputError, match="damaged or truncated"):
+        load_universal(damaged)
+
+
+def test_auto_takes_the_universal_model_for_the_garments_it_prefers(tmp_path):
+    """``universal.prefer`` (longsleeve, where the benchmark showed it better) overrides the garment's
+    own checkpoint under ``auto``; an explicit checkpoint, or ``prefer=[]``, keeps CRNet."""
+    bundle = components.load_garment("longsleeve")
+    shipped = bundle.file(bundle.spec.checkpoint)
+    assert components.retargeter(load_config(["garment=longsleeve"])).predictor.name == "universal"
+    assert components.retargeter(load_config(["garment=longsleeve", "universal.prefer=[]"])).predictor.name == "crnet"
+    assert components.retargeter(load_config(["garment=longsleeve"]), shipped).predictor.name == "crnet"

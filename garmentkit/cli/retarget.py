@@ -97,7 +97,7 @@ def retarget(
     rgb = load_image(photo)
     user_mask = load_mask(mask, rgb.shape[:2]) if mask is not None else None
     with tqdm(total=2, desc="retarget", unit="step", leave=False, dynamic_ncols=True, disable=None) as bar:
-        bar.set_postfix_str("detect, CRNet, refine")
+        bar.set_postfix_str("detect, fit, refine")
         fit = fitter(rgb, user_mask, person, user_box)
         bar.update()
         bar.set_postfix_str("export")
@@ -107,8 +107,11 @@ def retarget(
         bar.update()
     result = fit.retargeted
     s = result.seconds
-    typer.echo(f"garment      {fitter.bundle.name} (checkpoint {fitter.checkpoint})")
-    typer.echo(f"time         load {_ms(loaded)}, detect {_ms(s['detect'])}, CRNet {_ms(s['crnet'])}, "
+    model = "universal model, no garment training" if result.model == "universal" else "its own CRNet"
+    typer.echo(f"garment      {fitter.bundle.name}: {model} ({fitter.checkpoint})")
+    first = (f"universal {_ms(s['universal'])}, body fit {_ms(s.get('bodyfit', 0.0))}" if result.model == "universal"
+             else f"CRNet {_ms(s['crnet'])}")
+    typer.echo(f"time         load {_ms(loaded)}, detect {_ms(s['detect'])}, {first}, "
                f"refine {_ms(s.get('refine', 0.0))} (iterations {'/'.join(map(str, result.iterations))}), export {_ms(export_seconds)}")
     b, a = result.before, result.after
     typer.echo(f"L_c          {b['Lc_pct']:.2f} % -> {a['Lc_pct']:.2f} % of the crop; L_d {b['Ld_pct']:.2f} % -> {a['Ld_pct']:.2f} %")

@@ -62,7 +62,8 @@ class Retargeter:
     """``bundle`` with the model that gives its first fit and the front end, ready for photos; ``cfg``
     is the typed config (its ``loss``, ``refine`` and ``universal`` sections). The model
     (``universal.use``): the garment's own CRNet (``checkpoint``, or the registered or shipped one), or
-    the universal model for any garment (``auto``: when the garment has no checkpoint), which needs
+    the universal model for any garment (``auto``: when the garment has no checkpoint or is one of
+    ``universal.prefer`` and no ``checkpoint`` is given), which needs
     ``body()``, the configured body model. ``garmentkit.components.retargeter(cfg)`` builds the
     configured one."""
 
@@ -72,7 +73,8 @@ class Retargeter:
         self.bundle = bundle
         folder = checkpoint or find_checkpoint(self.bundle)
         use = cfg.universal.use
-        if use == "universal" or (use == "auto" and folder is None and body is not None):
+        preferred = checkpoint is None and self.bundle.name in cfg.universal.prefer
+        if use == "universal" or (use == "auto" and body is not None and (folder is None or preferred)):
             self.predictor = UniversalPredictor(cfg, bundle, body(), Path(cfg.universal.checkpoint) if cfg.universal.checkpoint else None)
         elif folder is None:
             raise InputError(f"garment '{self.bundle.name}' has no trained checkpoint; make one with "

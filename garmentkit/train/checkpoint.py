@@ -148,7 +148,8 @@ def check_belongs(meta: CheckpointMeta, bundle: GarmentBundle, folder: Path) -> 
                          "(its template changed); train it again")
 
 
-def _load_tensors(path: Path, folder: Path) -> dict[str, torch.Tensor]:
+def load_tensors(path: Path, folder: Path) -> dict[str, torch.Tensor]:
+    """The safetensors file ``path`` of checkpoint ``folder``, or an ``InputError`` naming the damage."""
     try:
         return load_file(str(path))
     except (OSError, SafetensorError, ValueError) as exc:
@@ -163,7 +164,7 @@ def load_checkpoint(folder: Path, bundle: GarmentBundle | None = None) -> tuple[
     if bundle is not None:
         check_belongs(meta, bundle, folder)
     model = CRNet(ModelConfig(**meta.model), meta.vertex_count)
-    state = _load_tensors(folder / MODEL_FILE, folder)
+    state = load_tensors(folder / MODEL_FILE, folder)
     try:
         model.load_state_dict(state)
     except RuntimeError as exc:
@@ -176,7 +177,7 @@ def load_optimizer_state(folder: Path, optimizer: torch.optim.Optimizer) -> bool
     folder = Path(folder)
     if not (folder / OPTIMIZER_FILE).is_file():
         return False
-    tensors = _load_tensors(folder / OPTIMIZER_FILE, folder)
+    tensors = load_tensors(folder / OPTIMIZER_FILE, folder)
     try:
         rest = json.loads((folder / OPTIMIZER_META_FILE).read_text())
     except (OSError, ValueError):

@@ -24,7 +24,6 @@ from torch.utils.data import DataLoader, Sampler
 from tqdm import tqdm
 
 from garmentkit import metrics
-from garmentkit.atomic import write_text_atomic
 from garmentkit.camera import Camera, project
 from garmentkit.data.shards import ShardSet
 from garmentkit.data.torch_dataset import SyntheticDataset
@@ -39,6 +38,7 @@ from garmentkit.train.augment import Augmenter, mirror_map
 from garmentkit.train.checkpoint import (CheckpointMeta, load_checkpoint, load_optimizer_state, read_meta, run_dir,
                                          save_checkpoint, template_digest)
 from garmentkit.train.curve import write_loss_curve
+from garmentkit.train.metrics_log import append_record, trim_log
 from garmentkit.train.real import RealImages
 
 CHECKPOINT = "checkpoint"
@@ -291,14 +291,8 @@ class Trainer:
         return TrainResult(self.folder, checkpoint, step, validation, resumed_from=first)
 
     def _log(self, record: dict) -> None:
-        self.folder.mkdir(parents=True, exist_ok=True)
-        with open(self.folder / METRICS_FILE, "a") as handle:
-            handle.write(json.dumps(record) + "\n")
+        append_record(self.folder / METRICS_FILE, record)
 
     def _trim_log(self, step: int) -> None:
-        """Drop log lines after ``step`` (written after the last checkpoint of a killed run)."""
-        path = self.folder / METRICS_FILE
-        if self.rank != 0 or not path.is_file():
-            return
-        kept = [line for line in path.read_text().splitlines() if line.strip() and json.loads(line)["step"] <= step]
-        write_text_atomic(path, "".join(line + "\n" for line in kept))
+        if self.rank == 0:
+            trim_log(self.folder / METRICS_FILE, step)

@@ -18,14 +18,14 @@ from typing import Any
 
 import numpy as np
 import torch
-from safetensors import SafetensorError
-from safetensors.torch import load_file, save_file
+from safetensors.torch import save_file
 from torch import nn
 
 from garmentkit import body2d
 from garmentkit.atomic import write_folder_atomic
 from garmentkit.errors import InputError
 from garmentkit.model.crnet import CameraHead
+from garmentkit.train.checkpoint import load_tensors
 
 FORMAT_VERSION = 1
 MODEL_FILE, META_FILE = "model.safetensors", "universal.json"
@@ -136,19 +136,12 @@ def read_universal_meta(folder: Path) -> UniversalMeta:
     return meta
 
 
-def _tensors(path: Path, folder: Path) -> dict[str, torch.Tensor]:
-    try:
-        return load_file(str(path))
-    except (OSError, SafetensorError, ValueError) as exc:
-        raise InputError(f"universal checkpoint {folder} is damaged or truncated ({path.name}: {' '.join(str(exc).split())[:80]})") from None
-
-
 def load_universal(folder: Path | None = None) -> UniversalNet:
     """The universal network in ``folder`` (default: the shipped one), in eval mode."""
     folder = Path(folder) if folder else SHIPPED
     model = UniversalNet(read_universal_meta(folder))
     try:
-        model.load_state_dict(_tensors(folder / MODEL_FILE, folder))
+        model.load_state_dict(load_tensors(folder / MODEL_FILE, folder))
     except RuntimeError as exc:
         raise InputError(f"universal checkpoint {folder} does not match its own meta ({' '.join(str(exc).split())[:100]})") from None
     return model.eval()
@@ -156,7 +149,7 @@ def load_universal(folder: Path | None = None) -> UniversalNet:
 
 def load_optimizer(folder: Path, optimizer: torch.optim.Optimizer) -> None:
     """Restore Adam's moments from ``folder`` (a run's own checkpoint; its step counts are tensors too)."""
-    tensors = _tensors(Path(folder) / OPTIMIZER_FILE, Path(folder))
+    tensors = load_tensors(Path(folder) / OPTIMIZER_FILE, Path(folder))
     state: dict[int, dict[str, torch.Tensor]] = {}
     for key, value in tensors.items():
         index, name = key.split(".", 1)

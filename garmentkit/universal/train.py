@@ -28,7 +28,6 @@ import torch.nn.functional as F
 from tqdm import tqdm
 
 from garmentkit import body2d
-from garmentkit.atomic import write_text_atomic
 from garmentkit.body.model import BodyModel
 from garmentkit.body.poses import PoseSampler
 from garmentkit.camera import Camera, project
@@ -36,6 +35,7 @@ from garmentkit.errors import GarmentkitError
 from garmentkit.model.crnet import camera_statistics
 from garmentkit.model.losses import camera_terms, camera_weights
 from garmentkit.train.curve import write_loss_curve
+from garmentkit.train.metrics_log import append_record, trim_log
 from garmentkit.universal import inputs
 from garmentkit.universal.model import (MODEL_FILE, OPTIMIZER_FILE, UniversalMeta, UniversalNet, load_optimizer,
                                         load_universal, read_universal_meta, save_universal)
@@ -210,14 +210,8 @@ class UniversalTrainer:
         return UniversalRun(self.folder, checkpoint, u.steps, validation)
 
     def _log(self, record: dict) -> None:
-        self.folder.mkdir(parents=True, exist_ok=True)
-        with open(self.folder / METRICS_FILE, "a") as handle:
-            handle.write(json.dumps(record) + "\n")
+        append_record(self.folder / METRICS_FILE, record)
 
     def _trim_log(self, step: int) -> None:
-        """Drop log lines after ``step`` (written after the last checkpoint of a killed run)."""
-        path = self.folder / METRICS_FILE
-        if self.rank != 0 or not path.is_file():
-            return
-        kept = [line for line in path.read_text().splitlines() if line.strip() and json.loads(line)["step"] <= step]
-        write_text_atomic(path, "".join(line + "\n" for line in kept))
+        if self.rank == 0:
+            trim_log(self.folder / METRICS_FILE, step)
