@@ -15,7 +15,7 @@ def train_universal(
 ) -> None:
     """Make body-only samples and train the universal model (body and camera for any garment); resumable.
 
-    Examples: `garmentkit train-universal` (the shipped model: 60,000 samples, about 25 minutes on 2
+    Examples: `garmentkit train-universal` (the shipped model: 60,000 samples, about 30 minutes on 2
     cores), `garmentkit train-universal universal.dir=/shared/u universal.shards=0-9` (one job of an
     array: makes those sample shards and stops), `torchrun --nproc_per_node 2 -m garmentkit train-universal`.
     """
