@@ -10,6 +10,7 @@ body-fit rows, one CRNet pass for an ablation's two rows); each row's seconds ar
 (detection excluded: every method starts from the same detection, timed apart).
 """
 
+import hashlib
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -18,7 +19,7 @@ import numpy as np
 
 from garmentkit.benchmark.ablations import fine_tune
 from garmentkit.universal.bodyfit import BodyFitter, dress
-from garmentkit.universal.model import META_FILE, SHIPPED
+from garmentkit.universal.model import META_FILE, MODEL_FILE, SHIPPED
 from garmentkit.benchmark.config import BenchmarkConfig
 from garmentkit.config_checks import updated
 from garmentkit.errors import InputError
@@ -123,6 +124,7 @@ class Methods:
         if ablation(method) == UNIVERSAL:
             checkpoint = Path(self.cfg.universal.checkpoint) if self.cfg.universal.checkpoint else SHIPPED
             return {**common, **refined, "checkpoint": str(checkpoint.resolve()), "step_meta": (checkpoint / META_FILE).read_text(),
+                    "weights": hashlib.sha256((checkpoint / MODEL_FILE).read_bytes()).hexdigest()[:16],
                     "bodyfit": asdict(self.cfg.universal.bodyfit), "solver": asdict(self.cfg.synth.solver), "body": self.cfg.body.model}
         checkpoint = self.checkpoints[ablation(method)]
         return {**common, **refined, "checkpoint": str(checkpoint.resolve()), "step_meta": (checkpoint / "checkpoint.json").read_text()}

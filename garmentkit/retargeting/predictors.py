@@ -118,7 +118,7 @@ class UniversalPredictor:
         self.body, self.bundle = body, bundle
         self.poses = PoseSampler(body, cfg.synth.pose)
         self.solver = GarmentSolver(bundle, body, cfg.synth.solver, BodySurfaces.of(body).collision)
-        self.fitter = BodyFitter(body, self.poses, cfg.synth.shape, cfg.universal.bodyfit)
+        self.fitter = BodyFitter(body, self.poses, cfg.synth.shape, cfg.universal.bodyfit, self.network.priors())
         self.model = DrapedModel(len(bundle.vertices))
         self.template = bundle.vertices.astype(np.float32)
 

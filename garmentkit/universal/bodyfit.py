@@ -67,6 +67,13 @@ class GaussianPrior:
         self.mean = torch.tensor(draws.mean(axis=0), dtype=torch.float32)
         self.chol = torch.tensor(np.linalg.cholesky(covariance), dtype=torch.float32)
 
+    @classmethod
+    def of(cls, mean: torch.Tensor, chol: torch.Tensor) -> "GaussianPrior":
+        """A prior with a known mean and Cholesky factor (e.g. stored with the universal model)."""
+        prior = cls.__new__(cls)
+        prior.mean, prior.chol = mean.float(), chol.float()
+        return prior
+
     def value(self, z: torch.Tensor) -> torch.Tensor:
         return self.mean + z @ self.chol.T
 
@@ -78,13 +85,18 @@ class GaussianPrior:
 class BodyFitter:
     """Fits ``body`` to detections with the synthesize stage's pose and shape draws as the prior."""
 
-    def __init__(self, body: BodyModel, poses: PoseSampler, synth_shape_cfg, cfg: BodyFitConfig) -> None:
+    def __init__(self, body: BodyModel, poses: PoseSampler, synth_shape_cfg, cfg: BodyFitConfig,
+                 priors: tuple[GaussianPrior, GaussianPrior] | None = None) -> None:
+        """``priors``: the pose (fitted angles) and shape priors, if known (the universal model stores
+        those of its training samples); else fitted to ``PRIOR_SAMPLES`` draws (about 5 s)."""
         self.body, self.poses, self.cfg = body, poses, cfg
-        rng = np.random.default_rng(PRIOR_SEED)
         names = poses.angle_names
         self.fitted = np.array([not n.endswith(MODE_SUFFIX) for n in names])
-        self.pose_prior = GaussianPrior(np.stack([poses.sample(rng) for _ in range(PRIOR_SAMPLES)])[:, self.fitted])
-        self.shape_prior = GaussianPrior(np.stack([body.sample_shape(rng, synth_shape_cfg) for _ in range(PRIOR_SAMPLES)]))
+        if priors is None:
+            rng = np.random.default_rng(PRIOR_SEED)
+            priors = (GaussianPrior(np.stack([poses.sample(rng) for _ in range(PRIOR_SAMPLES)])[:, self.fitted]),
+                      GaussianPrior(np.stack([body.sample_shape(rng, synth_shape_cfg) for _ in range(PRIOR_SAMPLES)])))
+        self.pose_prior, self.shape_prior = priors
         self.points = torch.arange(0, len(body.rest_vertices), max(1, len(body.rest_vertices) // cfg.body_points))
 
     def _bodies(self, z_pose: torch.Tensor, z_shape: torch.Tensor):

@@ -26,6 +26,7 @@ from garmentkit.atomic import write_folder_atomic
 from garmentkit.errors import InputError
 from garmentkit.model.crnet import CameraHead
 from garmentkit.train.checkpoint import load_tensors
+from garmentkit.universal.bodyfit import GaussianPrior
 
 FORMAT_VERSION = 1
 MODEL_FILE, META_FILE = "model.safetensors", "universal.json"
@@ -88,12 +89,25 @@ class UniversalNet(nn.Module):
         self.register_buffer("shape_mean", torch.zeros(shapes))
         self.register_buffer("shape_std", torch.ones(shapes))
         self.register_buffer("fitted_index", torch.tensor([meta.angle_names.index(n) for n in meta.fitted_angles]))
+        for name, size in (("pose", fitted), ("shape", shapes)):  # the training samples' Gaussians (``priors``)
+            self.register_buffer(f"{name}_prior_mean", torch.zeros(size))
+            self.register_buffer(f"{name}_prior_chol", torch.eye(size))
 
     def set_normalisation(self, angles: np.ndarray, shapes: np.ndarray) -> None:
-        """The spread of the training targets: fitted angles (N, P_fitted) and shapes (N, S)."""
+        """The spread of the training targets: fitted angles (N, P_fitted) and shapes (N, S); also
+        their Gaussians, the priors of the body fit that refines a prediction (``priors``)."""
         for name, values in (("angle", angles), ("shape", shapes)):
             getattr(self, f"{name}_mean").copy_(torch.as_tensor(values.mean(axis=0), dtype=torch.float32))
             getattr(self, f"{name}_std").copy_(torch.as_tensor(np.maximum(values.std(axis=0), 1e-6), dtype=torch.float32))
+        for name, values in (("pose", angles), ("shape", shapes)):
+            prior = GaussianPrior(values)
+            getattr(self, f"{name}_prior_mean").copy_(prior.mean)
+            getattr(self, f"{name}_prior_chol").copy_(prior.chol)
+
+    def priors(self) -> tuple[GaussianPrior, GaussianPrior]:
+        """The pose (fitted angles) and shape priors of the training samples, for ``BodyFitter``."""
+        return (GaussianPrior.of(self.pose_prior_mean, self.pose_prior_chol),
+                GaussianPrior.of(self.shape_prior_mean, self.shape_prior_chol))
 
     def normalised(self, fitted_angles: torch.Tensor, shape: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Targets in the units the heads predict."""

@@ -37,6 +37,7 @@ from garmentkit.model.losses import camera_terms, camera_weights
 from garmentkit.train.curve import write_loss_curve
 from garmentkit.train.metrics_log import append_record, trim_log
 from garmentkit.universal import inputs
+from garmentkit.universal.bodyfit import MODE_SUFFIX
 from garmentkit.universal.model import (MODEL_FILE, OPTIMIZER_FILE, UniversalMeta, UniversalNet, load_optimizer,
                                         load_universal, read_universal_meta, save_universal)
 from garmentkit.universal.samples import load_shards
@@ -44,7 +45,6 @@ from garmentkit.universal.samples import load_shards
 CHECKPOINT, METRICS_FILE, CURVE_FILE = "checkpoint", "metrics.jsonl", "loss_curve.png"
 #: Validation samples whose predicted bodies go through the body model (the rest: camera metrics only).
 BODY_CHECKS = 500
-MODE_SUFFIX = "_mode"
 LOG_EVERY = 10
 
 
