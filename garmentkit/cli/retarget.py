@@ -12,6 +12,10 @@ from garmentkit.errors import InputError
 DEFAULT_PHOTO = "astronaut.jpg"
 
 
+#: How the first lines name the model that served (``Retargeted.model``).
+MODEL_WORDS = {"universal": "universal model, no garment training", "crnet": "its own CRNet"}
+
+
 def _split_image(image: str | None, overrides: list[str]) -> tuple[Path, list[str]]:
     """The photo (the embedded default when none is given) and the overrides; a first argument
     that looks like ``key=value`` and is not a file is an override."""
@@ -107,8 +111,7 @@ def retarget(
         bar.update()
     result = fit.retargeted
     s = result.seconds
-    model = "universal model, no garment training" if result.model == "universal" else "its own CRNet"
-    typer.echo(f"garment      {fitter.bundle.name}: {model} ({fitter.checkpoint})")
+    typer.echo(f"garment      {fitter.bundle.name}: {MODEL_WORDS[result.model]} ({fitter.checkpoint})")
     first = (f"universal {_ms(s['universal'])}, body fit {_ms(s.get('bodyfit', 0.0))}" if result.model == "universal"
              else f"CRNet {_ms(s['crnet'])}")
     typer.echo(f"time         load {_ms(loaded)}, detect {_ms(s['detect'])}, {first}, "
@@ -184,7 +187,7 @@ def _echo_video_summary(summary: dict, loaded: float) -> None:
     mode = "refined" if s["refined"] else "feed-forward, no refinement"
     coherence = s["coherence"]
     mode += f", smoothed over {coherence['smooth_sigma_frames']:g} frames" if coherence["smooth_sigma_frames"] else ", not smoothed"
-    typer.echo(f"garment      {s['garment']} (checkpoint {s['checkpoint']})")
+    typer.echo(f"garment      {s['garment']}: {MODEL_WORDS[s['model']]} ({s['checkpoint']})")
     typer.echo(f"frames       {s['frames']} of the clip's {s['clip_frames']} (every {s['every']}, video.max_frames={s['max_frames']}): "
                f"{s['retargeted']} retargeted, {len(s['skipped'])} without a person")
     typer.echo(f"time         load {_ms(loaded)}, {s['frames_per_second']:.2f} frames/s ({mode})")

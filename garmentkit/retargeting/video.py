@@ -311,7 +311,7 @@ def _summary(retargeter: Retargeter, clip: Clip, cfg: VideoConfig, options: Vide
     records = track.records
     size = overlay_size(clip.size, cfg.overlay_side)
     return {
-        "clip": str(clip.path), "garment": retargeter.bundle.name, "checkpoint": str(retargeter.checkpoint),
+        "clip": str(clip.path), "garment": retargeter.bundle.name, "model": retargeter.predictor.name, "checkpoint": str(retargeter.checkpoint),
         "refined": options.refine and retargeter.refine_cfg.enabled, "clip_fps": clip.fps, "clip_frames": clip.frame_count,
         "coherence": {"warm_start": cfg.warm_start, "smooth_sigma_frames": cfg.smooth_sigma,
                       "keypoint_filter": {"min_cutoff_hz": cfg.keypoint_min_cutoff_hz, "beta": cfg.keypoint_beta}},

@@ -76,7 +76,7 @@ class UniversalConfig:
     checkpoint: str = ""  # the model folder retarget uses; empty: the one shipped in the package
     use: str = "auto"
     # garments ``auto`` retargets with the universal model although they have a checkpoint: where the
-    # benchmark showed it better (longsleeve, 12 test photos: 2D 7.80 vs 8.14 %, 3D 59.6 vs 70.0 mm; docs/universal.md)
+    # benchmark showed it better (longsleeve, 12 test photos: 2D 7.82 vs 8.14 %, 3D 60.2 vs 70.0 mm; docs/universal.md)
     prefer: list[str] = field(default_factory=lambda: ["longsleeve"])
     bodyfit: BodyFitConfig = field(default_factory=_from_prediction)
 
