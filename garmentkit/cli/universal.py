@@ -22,6 +22,7 @@ def train_universal(
     from garmentkit.components import load_body_model
     from garmentkit.errors import InputError
     from garmentkit.universal import run
+    from garmentkit.universal.samples import shard_path
 
     cfg = load_config(overrides or [])
     plan = run.plan(cfg)
@@ -33,7 +34,7 @@ def train_universal(
     if plan.mine != plan.shards:
         typer.echo(f"made shards {cfg.universal.shards} of {len(plan.shards)}; train once every shard is there")
         return
-    missing = [s for s in plan.shards if not (plan.samples / f"shard_{s:05d}.npz").is_file()]
+    missing = [s for s in plan.shards if not shard_path(plan.samples, s).is_file()]
     if missing:
         raise InputError(f"{len(missing)} sample shards are missing in {plan.samples} (first: {missing[0]}); run without universal.shards")
     result = run.train(cfg, body, plan)

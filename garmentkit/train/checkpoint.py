@@ -109,12 +109,14 @@ def _optimizer_parts(optimizer: torch.optim.Optimizer) -> tuple[dict[str, torch.
     return tensors, {"state": rest, "param_groups": state["param_groups"]}
 
 
-def save_checkpoint(folder: Path, model: CRNet, meta: CheckpointMeta, optimizer: torch.optim.Optimizer | None = None) -> Path:
-    """Write ``model`` (and ``optimizer``, to resume) to ``folder`` atomically."""
+def write_model_folder(folder: Path, model: torch.nn.Module, meta_file: str, meta: Any,
+                       optimizer: torch.optim.Optimizer | None = None) -> Path:
+    """Write ``model``'s state dict (``MODEL_FILE``), the dataclass ``meta`` as JSON (``meta_file``) and
+    ``optimizer``'s state, to resume (``OPTIMIZER_FILE`` + ``OPTIMIZER_META_FILE``), to ``folder`` atomically."""
 
     def build(staging: Path) -> None:
         save_file({k: v.detach().cpu().contiguous() for k, v in model.state_dict().items()}, str(staging / MODEL_FILE))
-        (staging / META_FILE).write_text(json.dumps(asdict(meta), indent=1, sort_keys=True))
+        (staging / meta_file).write_text(json.dumps(asdict(meta), indent=1, sort_keys=True))
         if optimizer is not None:
             tensors, rest = _optimizer_parts(optimizer)
             save_file(tensors, str(staging / OPTIMIZER_FILE))
@@ -123,18 +125,30 @@ def save_checkpoint(folder: Path, model: CRNet, meta: CheckpointMeta, optimizer:
     return write_folder_atomic(folder, build)
 
 
+def save_checkpoint(folder: Path, model: CRNet, meta: CheckpointMeta, optimizer: torch.optim.Optimizer | None = None) -> Path:
+    """Write ``model`` (and ``optimizer``, to resume) to ``folder`` atomically."""
+    return write_model_folder(folder, model, META_FILE, meta, optimizer)
+
+
+def read_json_meta(folder: Path, meta_file: str, cls: type, version: int, what: str, hint: str = ""):
+    """The dataclass ``cls`` stored as JSON in ``folder / meta_file``, or an ``InputError`` saying what is
+    wrong: missing (``hint`` added), unreadable, or of another format than ``version``; ``what`` names
+    the kind of folder in the messages."""
+    path = Path(folder) / meta_file
+    if not path.is_file():
+        raise InputError(f"{folder} is not a {what} (no {meta_file}){hint}")
+    try:
+        meta = cls(**json.loads(path.read_text()))
+    except (OSError, ValueError, TypeError) as exc:
+        raise InputError(f"{what} {folder} is damaged: {meta_file} is unreadable ({type(exc).__name__})") from None
+    if meta.format_version != version:
+        raise InputError(f"{what} {folder} has format {meta.format_version}; this garmentkit reads format {version}")
+    return meta
+
+
 def read_meta(folder: Path) -> CheckpointMeta:
     """The ``checkpoint.json`` of ``folder``, or an ``InputError`` saying what is wrong."""
-    path = Path(folder) / META_FILE
-    if not path.is_file():
-        raise InputError(f"{folder} is not a checkpoint (no {META_FILE})")
-    try:
-        meta = CheckpointMeta(**json.loads(path.read_text()))
-    except (OSError, ValueError, TypeError) as exc:
-        raise InputError(f"checkpoint {folder} is damaged: {META_FILE} is unreadable ({type(exc).__name__})") from None
-    if meta.format_version != FORMAT_VERSION:
-        raise InputError(f"checkpoint {folder} has format {meta.format_version}; this garmentkit reads format {FORMAT_VERSION}")
-    return meta
+    return read_json_meta(folder, META_FILE, CheckpointMeta, FORMAT_VERSION, "checkpoint")
 
 
 def check_belongs(meta: CheckpointMeta, bundle: GarmentBundle, folder: Path) -> None:

@@ -8,29 +8,26 @@ heads for the fitted pose angles and the shape (each predicted in units of its t
 ``target_mean`` / ``target_std`` buffers) and the camera head.
 
 Checkpoints are folders of ``model.safetensors`` and ``universal.json`` (what the network is, which
-angles and shape it predicts, how it was trained), written atomically, never unpickled.
+angles and shape it predicts, how it was trained), plus a training run's optimizer state, written and
+read by ``train.checkpoint``'s helpers (atomic, never unpickled), as CRNet's are.
 """
 
-import json
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
-from safetensors.torch import save_file
 from torch import nn
 
 from garmentkit import body2d
-from garmentkit.atomic import write_folder_atomic
 from garmentkit.errors import InputError
 from garmentkit.model.crnet import CameraHead
-from garmentkit.train.checkpoint import load_tensors
+from garmentkit.train.checkpoint import load_tensors, read_json_meta, write_model_folder
 from garmentkit.universal.bodyfit import GaussianPrior
 
 FORMAT_VERSION = 1
 MODEL_FILE, META_FILE = "model.safetensors", "universal.json"
-OPTIMIZER_FILE = "optimizer.safetensors"
 #: The checkpoint shipped in the package (``garmentkit train-universal`` reproduces it).
 SHIPPED = Path(__file__).resolve().parent / "weights"
 
@@ -123,31 +120,14 @@ class UniversalNet(nn.Module):
 
 
 def save_universal(folder: Path, model: UniversalNet, optimizer: torch.optim.Optimizer | None = None) -> Path:
-    """Write ``model`` (its ``meta`` as JSON; ``optimizer``'s tensors to resume) to ``folder`` atomically."""
-
-    def build(staging: Path) -> None:
-        save_file({k: v.detach().cpu().contiguous() for k, v in model.state_dict().items()}, str(staging / MODEL_FILE))
-        (staging / META_FILE).write_text(json.dumps(asdict(model.meta), indent=1, sort_keys=True))
-        if optimizer is not None:
-            state = optimizer.state_dict()["state"]
-            save_file({f"{i}.{k}": v.contiguous() for i, s in state.items() for k, v in s.items() if isinstance(v, torch.Tensor)},
-                      str(staging / OPTIMIZER_FILE))
-
-    return write_folder_atomic(folder, build)
+    """Write ``model`` (its ``meta`` as JSON; ``optimizer``'s state to resume) to ``folder`` atomically."""
+    return write_model_folder(folder, model, META_FILE, model.meta, optimizer)
 
 
 def read_universal_meta(folder: Path) -> UniversalMeta:
     """The ``universal.json`` of ``folder``, or an ``InputError`` saying what is wrong."""
-    path = Path(folder) / META_FILE
-    if not path.is_file():
-        raise InputError(f"{folder} is not a universal-model checkpoint (no {META_FILE}); make one with `garmentkit train-universal`")
-    try:
-        meta = UniversalMeta(**json.loads(path.read_text()))
-    except (OSError, ValueError, TypeError) as exc:
-        raise InputError(f"universal checkpoint {folder} is damaged: {META_FILE} is unreadable ({type(exc).__name__})") from None
-    if meta.format_version != FORMAT_VERSION:
-        raise InputError(f"universal checkpoint {folder} has format {meta.format_version}; this garmentkit reads {FORMAT_VERSION}")
-    return meta
+    return read_json_meta(folder, META_FILE, UniversalMeta, FORMAT_VERSION, "universal-model checkpoint",
+                          "; make one with `garmentkit train-universal`")
 
 
 def load_universal(folder: Path | None = None) -> UniversalNet:
@@ -159,13 +139,3 @@ def load_universal(folder: Path | None = None) -> UniversalNet:
     except RuntimeError as exc:
         raise InputError(f"universal checkpoint {folder} does not match its own meta ({' '.join(str(exc).split())[:100]})") from None
     return model.eval()
-
-
-def load_optimizer(folder: Path, optimizer: torch.optim.Optimizer) -> None:
-    """Restore Adam's moments from ``folder`` (a run's own checkpoint; its step counts are tensors too)."""
-    tensors = load_tensors(Path(folder) / OPTIMIZER_FILE, Path(folder))
-    state: dict[int, dict[str, torch.Tensor]] = {}
-    for key, value in tensors.items():
-        index, name = key.split(".", 1)
-        state.setdefault(int(index), {})[name] = value
-    optimizer.load_state_dict({"state": state, "param_groups": optimizer.state_dict()["param_groups"]})

@@ -107,7 +107,7 @@ def write_shard(maker: BodySampleMaker, folder: Path, shard: int) -> int:
     """Make shard ``shard`` and write it atomically; returns its sample count."""
     per = maker.u.samples_per_shard
     arrays = maker.make(shard * per, per)
-    write_atomic(shard_path(folder, shard), lambda tmp: np.savez(open(tmp, "wb"), **arrays))
+    write_atomic(shard_path(folder, shard), lambda tmp: np.savez(tmp, **arrays))
     return per
 
 

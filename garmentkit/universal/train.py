@@ -34,12 +34,12 @@ from garmentkit.camera import Camera, project
 from garmentkit.errors import GarmentkitError
 from garmentkit.model.crnet import camera_statistics
 from garmentkit.model.losses import camera_terms, camera_weights
+from garmentkit.train.checkpoint import load_optimizer_state
 from garmentkit.train.curve import write_loss_curve
 from garmentkit.train.metrics_log import append_record, trim_log
 from garmentkit.universal import inputs
 from garmentkit.universal.bodyfit import MODE_SUFFIX
-from garmentkit.universal.model import (MODEL_FILE, OPTIMIZER_FILE, UniversalMeta, UniversalNet, load_optimizer,
-                                        load_universal, read_universal_meta, save_universal)
+from garmentkit.universal.model import MODEL_FILE, UniversalMeta, UniversalNet, load_universal, read_universal_meta, save_universal
 from garmentkit.universal.samples import load_shards
 
 CHECKPOINT, METRICS_FILE, CURVE_FILE = "checkpoint", "metrics.jsonl", "loss_curve.png"
@@ -169,8 +169,8 @@ class UniversalTrainer:
             model = self._fresh_model()
         model.train()
         optimizer = torch.optim.Adam(model.parameters(), lr=u.lr)
-        if start and (checkpoint / OPTIMIZER_FILE).is_file():
-            load_optimizer(checkpoint, optimizer)
+        if start:
+            load_optimizer_state(checkpoint, optimizer)
         self._trim_log(start)
         wrapped = model
         if self.world > 1:
