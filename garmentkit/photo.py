@@ -32,27 +32,34 @@ def require_clothing(result: DetectionResult) -> None:
 
 
 def photo_arrays(result: DetectionResult, resolution: int, allow_no_clothing: bool = False) -> dict[str, np.ndarray]:
-    """``inputs`` (C, R, R) float32, ``keypoints_uv`` (K, 2) and ``visibility`` (K,) in normalised
-    crop coordinates, ``boundary`` (P, 2) and ``boundary_valid`` (P,).
+    """``person_arrays`` and ``clothing_arrays`` of one detection together.
 
     Without clothing on the person (``has_clothing`` false) this is an ``InputError`` (training on
-    real photos skips such a photo), unless ``allow_no_clothing``: then the boundary is all invalid
-    and the arrays also hold ``has_clothing`` () bool, which ``PhotoTargets`` passes on so that
-    ``L_d`` gets weight 0 for the photo and the fit uses the contacts alone (``retarget``)."""
-    body = result.body2d
-    clothing = has_clothing(result)
+    real photos skips such a photo), unless ``allow_no_clothing``."""
     if not allow_no_clothing:
         require_clothing(result)
-    boundary, valid = photo_boundary(result, result.clothing_crop, BOUNDARY_POINTS)
-    arrays = {
+    return {**person_arrays(result, resolution), **clothing_arrays(result, allow_no_clothing)}
+
+
+def person_arrays(result: DetectionResult, resolution: int) -> dict[str, np.ndarray]:
+    """What needs the person alone: ``inputs`` (C, R, R) float32 (CRNet's ``s``), ``keypoints_uv``
+    (K, 2) and ``visibility`` (K,) in normalised crop coordinates."""
+    body = result.body2d
+    return {
         "inputs": body2d.encode(body, resolution),
         "keypoints_uv": from_pixels(torch.from_numpy(body.keypoints.astype(np.float32)), body.size).numpy(),
         "visibility": body.visibility.astype(np.float32),
-        "boundary": boundary,
-        "boundary_valid": valid,
     }
+
+
+def clothing_arrays(result: DetectionResult, allow_no_clothing: bool = False) -> dict[str, np.ndarray]:
+    """The targets of ``L_d``: ``boundary`` (P, 2) and ``boundary_valid`` (P,). With
+    ``allow_no_clothing`` also ``has_clothing`` () bool, which ``PhotoTargets`` passes on so that
+    ``L_d`` gets weight 0 for a photo without clothing and its fit uses the contacts alone (``retarget``)."""
+    boundary, valid = photo_boundary(result, result.clothing_crop, BOUNDARY_POINTS)
+    arrays = {"boundary": boundary, "boundary_valid": valid}
     if allow_no_clothing:
-        arrays["has_clothing"] = np.array(clothing)
+        arrays["has_clothing"] = np.array(has_clothing(result))
     return arrays
 
 

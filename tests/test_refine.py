@@ -17,7 +17,7 @@ from garmentkit.config import load_config
 from garmentkit.errors import ConfigError
 from garmentkit.frontend.image_io import load_image
 from garmentkit.garment.cutting import undirected_edges
-from garmentkit.photo import as_batch, outside_distance, photo_arrays
+from garmentkit.photo import as_batch, clothing_arrays, outside_clothing_distance, outside_distance, person_arrays, photo_arrays
 from garmentkit.retargeting.hem import HemLength
 from garmentkit.retargeting.offsets import FreeOffsets
 from garmentkit.retargeting.refine import Refiner
@@ -57,6 +57,30 @@ def test_refinement_lowers_the_contact_loss_within_its_caps_and_keeps_the_edges(
     assert result.after["edge_change_pct"] < result.before["edge_change_pct"] + 5.0  # no collapse, no blow-up
 
 
+def test_clothing_given_late_refines_as_clothing_given_at_once(setup):
+    """``Retargeter.run`` lets the segmenter finish on its own thread while the first phases run:
+    clothing targets handed over by a call (made once, when phase 3 needs them) give the same
+    refinement, measures included, as a batch that held them from the start; and the front end's
+    deferred clothing equals the clothing it waits for."""
+    retargeter, detection, _ = setup
+    person = {**person_arrays(detection, retargeter.resolution), "outside": outside_distance(detection)}
+    clothing = {**clothing_arrays(detection, allow_no_clothing=True), "outside_clothing": outside_clothing_distance(detection)}
+    calls = []
+
+    def late() -> dict[str, torch.Tensor]:
+        calls.append(len(calls))
+        return as_batch(clothing)
+
+    at_once = refiner(retargeter).run(as_batch({**person, **clothing}))
+    given_late = refiner(retargeter).run(as_batch(person), clothing=late)
+    assert calls == [0]
+    assert torch.equal(at_once.delta, given_late.delta) and torch.equal(at_once.camera, given_late.camera)
+    assert at_once.before == given_late.before and at_once.after == given_late.after
+    deferred = retargeter.detect(load_image(ASTRONAUT), wait=False)
+    assert np.array_equal(deferred.clothing_crop, detection.clothing_crop) and deferred.clothing_ready
+    assert np.array_equal(deferred.clothing_mask, detection.clothing_mask)
+
+
 def test_disabled_refinement_returns_the_feed_forward_prediction(setup):
     retargeter, detection, arrays = setup
     batch = as_batch({**arrays, "outside": outside_distance(detection)})
@@ -89,15 +113,22 @@ def test_containment_pulls_a_garment_that_sticks_out_back_into_the_person(setup)
     assert held.after["Lc_pct"] < held.before["Lc_pct"]
 
 
-def test_the_bolder_refit_keeps_the_fit_with_the_lower_objective(setup):
-    """With the refit's thresholds wide open, refinement fits twice (the second time with a bolder
-    camera phase) and keeps the better fit: its final objective is never above the single fit's."""
+def test_the_bolder_refit_goes_on_with_the_camera_phase_of_the_lower_objective(setup):
+    """With the refit's thresholds wide open, phases 1 and 2 run twice (the second time with a bolder
+    camera phase) and the pair with the lower objective goes on: kept, the result is the single fit's."""
     retargeter, detection, arrays = setup
     batch = as_batch({**arrays, "outside": outside_distance(detection)})
     single = refiner(retargeter, restart_outside_share=1.0).run(batch)
-    restarted = refiner(retargeter, restart_outside_share=0.0, restart_contact_below_pct=100.0).run(batch)
-    assert restarted.objective <= single.objective
-    assert restarted.seconds > single.seconds  # it did fit twice
+    bold = refiner(retargeter, restart_outside_share=0.0, restart_contact_below_pct=100.0)
+    restarted = bold.run(batch)
+    fit, cfg = bold.photo_fit(batch), bold.cfg
+    objectives = [bold._final_objective(bold.first_phases(bold.fresh_heads(), fit, lr, caps)[0], fit)
+                  for lr, caps in ((cfg.lr_camera, cfg.iterations), (cfg.lr_camera * cfg.restart_camera_lr_scale, [2 * cfg.iterations[0], cfg.iterations[1]]))]
+    assert single.refit is None
+    assert restarted.refit == ("bolder" if objectives[1] < objectives[0] else "kept")
+    if restarted.refit == "kept":
+        assert torch.equal(restarted.delta, single.delta) and torch.equal(restarted.camera, single.camera)
+    assert restarted.seconds > single.seconds  # it ran phases 1 and 2 twice
 
 
 def test_a_fit_that_missed_its_contacts_is_not_refit(setup):
@@ -161,7 +192,7 @@ def test_a_clothing_mask_that_ends_above_the_garment_shortens_it(setup):
     top, bottom = pixels[:, 1].min(), pixels[:, 1].max()
     cut = int(top + 0.5 * (bottom - top))
     clothing[cut:] = False
-    tucked = replace(detection, clothing_crop=clothing)
+    tucked = replace(detection, found_clothing=replace(detection.clothing, crop=clothing))
     # the distance to the cut-off mask over the whole crop: the photo's own edge (past which
     # ``outside_clothing_distance`` is 0, nothing seen) would let the hem escape below the frame instead
     beyond = cv2.distanceTransform((~clothing).astype(np.uint8), cv2.DIST_L2, 3) * (2.0 / size)

@@ -11,6 +11,7 @@ In a video, ``Frontend.follow`` runs one pass on the framing around the previous
 
 import time
 from collections.abc import Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -28,13 +29,27 @@ from garmentkit.frontend.people import find_people
 
 
 @dataclass
+class Clothing:
+    """The clothing the segmenter found on the person: ``mask`` (H, W) bool in original pixels,
+    ``crop`` (R, R) bool on the network crop, ``boundary`` (N, 2) its contour points there (what
+    ``L_d`` uses) and what made them (``source``: the segmenter's name or ``mask file``)."""
+
+    mask: np.ndarray
+    crop: np.ndarray
+    boundary: np.ndarray
+    source: str
+
+
+@dataclass
 class DetectionResult:
     """Everything the front end found in one photo.
 
     Original-pixel outputs: ``keypoints`` (K, 2), ``person_mask`` and ``clothing_mask`` (H, W)
     bool. Network-crop outputs (``crop``: original -> crop pixels): ``body2d`` (keypoints in crop
     pixels, visibility, person mask), ``clothing_crop`` (R, R) bool and ``boundary`` (N, 2), the
-    clothing contour points the silhouette loss L_d uses.
+    clothing contour points the silhouette loss L_d uses. ``found_clothing`` holds the
+    ``Clothing``, or its future while the segmenter is still at work (``Frontend.run(...,
+    wait=False)``): reading a clothing attribute waits for it.
     """
 
     image_size: tuple[int, int]
@@ -43,17 +58,42 @@ class DetectionResult:
     visibility: np.ndarray
     body2d: Body2D
     person_mask: np.ndarray
-    clothing_mask: np.ndarray
-    clothing_crop: np.ndarray
-    boundary: np.ndarray
+    found_clothing: "Clothing | Future[Clothing]"
     people: list[tuple[float, float, float, float]]
     person_index: int | None
     detection_pass: str
     scores: dict[str, float]
-    clothing_source: str
     classes: list[str]
     person_box: tuple[float, float, float, float]
     timings_ms: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def clothing_ready(self) -> bool:
+        """Whether the clothing masks are made (reading them will not wait)."""
+        return not isinstance(self.found_clothing, Future) or self.found_clothing.done()
+
+    @property
+    def clothing(self) -> Clothing:
+        """The clothing masks (waiting for the segmenter while it is still at work)."""
+        if isinstance(self.found_clothing, Future):
+            self.found_clothing = self.found_clothing.result()
+        return self.found_clothing
+
+    @property
+    def clothing_mask(self) -> np.ndarray:
+        return self.clothing.mask
+
+    @property
+    def clothing_crop(self) -> np.ndarray:
+        return self.clothing.crop
+
+    @property
+    def boundary(self) -> np.ndarray:
+        return self.clothing.boundary
+
+    @property
+    def clothing_source(self) -> str:
+        return self.clothing.source
 
     def summary(self) -> dict[str, Any]:
         """A JSON-ready description (no masks)."""
@@ -110,6 +150,7 @@ class Frontend:
     segmenter: ClothingSegmenter
     settings: Any  # the ``detect`` config section (garmentkit.config_schema.DetectConfig)
     clothing_name: str = "skin"
+    _segmenting: ThreadPoolExecutor = field(default_factory=lambda: ThreadPoolExecutor(1, "clothing"), init=False, repr=False)
 
     def _choose(self, image: np.ndarray, person: int | None, box: Sequence[float] | None,
                 near: tuple[float, float, float, float] | None = None) -> tuple[PosePass, list, int | None]:
@@ -135,9 +176,12 @@ class Frontend:
 
     def run(self, image: np.ndarray, classes: Sequence[str], mask: np.ndarray | None = None,
             person: int | None = None, box: Sequence[float] | None = None, *,
-            near: tuple[float, float, float, float] | None = None) -> DetectionResult:
+            near: tuple[float, float, float, float] | None = None, wait: bool = True) -> DetectionResult:
         """Detect on an (H, W, 3) uint8 RGB ``image``; ``mask`` is a user's (H, W) bool clothing mask;
-        without ``person`` or ``box``, the person nearest the box ``near`` (else the largest)."""
+        without ``person`` or ``box``, the person nearest the box ``near`` (else the largest).
+        ``wait=False`` returns once the person is found, the clothing still being segmented on a
+        thread of its own (``DetectionResult.found_clothing``), so that the caller can meanwhile do
+        what needs the person alone (GrabCut, most of the segmenter's time, releases the GIL)."""
         _check_image(image)
         if mask is not None and mask.shape != image.shape[:2]:
             raise InputError(f"clothing mask is {mask.shape[1]}x{mask.shape[0]} but the image is {image.shape[1]}x{image.shape[0]}")
@@ -155,7 +199,7 @@ class Frontend:
                 if second.score > first.score:
                     final, which = second, "second"
         timings["second_pass"] = (time.perf_counter() - tick) * 1000
-        return self._finish(image, classes, mask, final, [p.box for p in people], index, which, scores, timings, start)
+        return self._finish(image, classes, mask, final, [p.box for p in people], index, which, scores, timings, start, wait)
 
     def follow(self, image: np.ndarray, classes: Sequence[str], previous: DetectionResult, person: int | None = None,
                box: Sequence[float] | None = None) -> DetectionResult:
@@ -178,34 +222,34 @@ class Frontend:
 
     def _finish(self, image: np.ndarray, classes: Sequence[str], mask: np.ndarray | None, final: PosePass,
                 people: list, index: int | None, which: str, scores: dict[str, float], timings: dict[str, float],
-                start: float) -> DetectionResult:
+                start: float, wait: bool = True) -> DetectionResult:
         """The network crop and the person and clothing masks of the detection ``final``."""
-        tick = time.perf_counter()
         resolution = self.settings.resolution
         crop = square_around(final.extent(), self.settings.crop_padding, resolution)
         work = crop.resized(self.settings.work_resolution)
         person_work = transfer(final.person_component(), final.crop, work) > 0.5
-        if mask is not None:
-            cloth_work = work.extract(mask)
-            source = "mask file"
-        else:
-            cloth_work = self.segmenter.segment(work.extract(image), work.to_crop(final.keypoints), final.visibility,
-                                                person_work, list(classes))
-            source = self.clothing_name
-        timings["clothing"] = (time.perf_counter() - tick) * 1000
 
-        cloth_crop = _shrink(cloth_work, resolution)
-        shape = image.shape[:2]
+        def clothing() -> Clothing:
+            tick = time.perf_counter()
+            if mask is not None:
+                cloth_work, source = work.extract(mask), "mask file"
+            else:
+                cloth_work = self.segmenter.segment(work.extract(image), work.to_crop(final.keypoints), final.visibility,
+                                                    person_work, list(classes))
+                source = self.clothing_name
+            cloth_crop = _shrink(cloth_work, resolution)
+            found = Clothing(work.paste(cloth_work, image.shape[:2]) > 0.5, cloth_crop, boundary_points(cloth_crop), source)
+            timings["clothing"] = (time.perf_counter() - tick) * 1000
+            return found
+
         result = DetectionResult(
             image_size=(image.shape[1], image.shape[0]), crop=crop,
             keypoints=final.keypoints, visibility=final.visibility,
             body2d=Body2D(crop.to_crop(final.keypoints), final.visibility, resolution, _shrink(person_work, resolution)),
-            person_mask=work.paste(person_work, shape) > 0.5,
-            clothing_mask=work.paste(cloth_work, shape) > 0.5,
-            clothing_crop=cloth_crop, boundary=boundary_points(cloth_crop),
+            person_mask=work.paste(person_work, image.shape[:2]) > 0.5,
+            found_clothing=clothing() if wait else self._segmenting.submit(clothing),
             people=people, person_index=index, detection_pass=which, scores=scores,
-            clothing_source=source, classes=list(classes), person_box=final.extent(),
+            classes=list(classes), person_box=final.extent(), timings_ms=timings,
         )
         timings["total"] = (time.perf_counter() - start) * 1000
-        result.timings_ms = timings
         return result

@@ -32,12 +32,12 @@ class RefineConfig:
     ``offset_size_weight`` keeps them small). These and the phase-3 cap were chosen on the annotated
     real photos of ``realdata-masks`` (docs/method.md, "Fits that follow the clothes").
 
-    ``restart_outside_share`` and ``restart_contact_below_pct``: when the fit of a photo (or a video's
-    first frame) met its contacts (L_c below ``restart_contact_below_pct`` % of the crop) yet leaves
-    more than ``restart_outside_share`` of the garment's vertices outside the person mask, the camera
-    most likely sits in a wrong basin (a person bent at the hips, the garment left upright), so
-    refinement runs again with a bolder camera phase (``restart_camera_lr_scale`` times the camera
-    learning rate, twice its cap) and keeps the fit with the lower final objective. A fit that missed
+    ``restart_outside_share`` and ``restart_contact_below_pct``: when phases 1 and 2 of a photo's fit
+    met its contacts (L_c below ``restart_contact_below_pct`` % of the crop) yet leave more than
+    ``restart_outside_share`` of the garment's vertices outside the person mask, the camera most
+    likely sits in a wrong basin (a person bent at the hips, the garment left upright), so they run
+    again with a bolder camera phase (``restart_camera_lr_scale`` times the camera learning rate,
+    twice its cap) and the pair with the lower objective (phase 3's) goes on to phase 3. A fit that missed
     its contacts is not refit: there the detection is the doubt, and the bolder refit chased it (it made
     failed detections worse on the development sets). ``restart_outside_share=1`` turns it off.
 

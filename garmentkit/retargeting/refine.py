@@ -11,7 +11,7 @@ rigidity term keeps the cloth's edge lengths near the feed-forward prediction's.
 
 import copy
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 
@@ -26,7 +26,7 @@ from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.garment.cutting import undirected_edges
 from garmentkit.model.config import LossConfig
 from garmentkit.model.crnet import CRNet
-from garmentkit.model.photo_losses import PhotoLosses, PhotoTargets
+from garmentkit.model.photo_losses import PERCENT_OF_CROP, PhotoLosses, PhotoTargets
 from garmentkit.retargeting.config import RefineConfig
 from garmentkit.retargeting.hem import HemLength
 from garmentkit.retargeting.offsets import FreeOffsets
@@ -67,8 +67,8 @@ class Heads:
 class Refinement:
     """One photo's result: ΔM (M, 3) and camera (6,), the measures before and after refinement
     (``Lc_pct``, ``Ld_pct``: % of the crop side; ``edge_change_pct``: mean relative change of the
-    edge lengths from the template), the iterations of each phase, seconds, the refined heads and the
-    final objective."""
+    edge lengths from the template), the iterations of each phase, seconds, the refined heads, the
+    final objective and the refit's outcome (``RefineConfig``)."""
 
     delta: torch.Tensor
     camera: torch.Tensor
@@ -78,6 +78,7 @@ class Refinement:
     seconds: float
     heads: Heads
     objective: float  # the final value of phase 3's objective
+    refit: str | None = None  # None: no refit wanted; "kept" / "bolder": refit, and which camera phase went on
 
 
 @dataclass
@@ -85,7 +86,9 @@ class PhotoFit:
     """What one photo's objective refers to: the shared feature (1, F), the photo's targets, and
     CRNet's own prediction on it (edge lengths (1, E), camera scale (1,)), which the plausibility
     terms keep near; ``outside`` / ``outside_clothing`` (1, R, R) the distance to the person mask /
-    to the clothing mask, if known."""
+    to the clothing mask, if known. ``pending``: the clothing targets (``boundary``,
+    ``boundary_valid``, ``has_clothing``, ``outside_clothing`` as a batch) still being made, fetched
+    by ``complete`` when an objective first needs them; until then ``targets`` holds the contacts'."""
 
     features: torch.Tensor
     targets: PhotoTargets
@@ -93,11 +96,22 @@ class PhotoFit:
     reference_scale: torch.Tensor
     outside: torch.Tensor | None
     outside_clothing: torch.Tensor | None = None
+    pending: Callable[[], dict[str, torch.Tensor]] | None = None
     distance_maps: torch.Tensor | None = field(init=False)  # (1, C, R, R) both as channels (person first): one lookup
 
     def __post_init__(self) -> None:
         maps = [m for m in (self.outside, self.outside_clothing) if m is not None]
         self.distance_maps = torch.stack(maps, dim=1) if maps else None
+
+    def complete(self) -> None:
+        """Take in the clothing targets (waiting for them) if they are still pending."""
+        if self.pending is None:
+            return
+        clothing, self.pending = self.pending(), None
+        self.targets = replace(self.targets, boundary=clothing["boundary"], boundary_valid=clothing["boundary_valid"],
+                               has_clothing=clothing.get("has_clothing"))
+        self.outside_clothing = clothing.get("outside_clothing")
+        self.__post_init__()
 
     def mask_distances(self, uv: torch.Tensor) -> tuple[torch.Tensor | None, torch.Tensor | None]:
         """(1, M) distance (normalised crop units) outside the person mask and outside the clothing
@@ -173,52 +187,77 @@ class Refiner:
             change = metrics.edge_change_pct(self.losses.template + delta, self.losses.template, self.edges)
             return {**self.losses.percent(delta, camera, targets), "edge_change_pct": float(change[0])}
 
-    def run(self, batch: dict[str, torch.Tensor], start: Heads | None = None, frame: bool = False) -> Refinement:
+    def run(self, batch: dict[str, torch.Tensor], start: Heads | None = None, frame: bool = False,
+            clothing: Callable[[], dict[str, torch.Tensor]] | None = None) -> Refinement:
         """Refine for one photo (``photo.as_batch(photo_arrays(...))``); ``start``: heads to begin
         from (a previous frame's), else the model's; ``frame``: a video frame (``frame_iterations``
-        within ``frame_time_budget_s``, no refit)."""
+        within ``frame_time_budget_s``, no refit). ``clothing``: where the batch lacks the clothing
+        targets (``photo.clothing_arrays`` and ``outside_clothing``), the call that gives them; it is
+        made when an objective first needs them (phase 3 by default), so the segmenter can still be
+        at work during the first phases."""
         with one_thread():
-            return self._run(batch, start, frame)
+            return self._run(batch, start, frame, clothing)
 
-    def _run(self, batch: dict[str, torch.Tensor], start: Heads | None, frame: bool) -> Refinement:
+    def _run(self, batch: dict[str, torch.Tensor], start: Heads | None, frame: bool,
+             clothing: Callable[[], dict[str, torch.Tensor]] | None) -> Refinement:
         began = time.perf_counter()
-        with torch.no_grad():
-            features = self.model.features(batch["inputs"])
         cfg = self.cfg
-        own = Heads.of(self.model)
+        fit = self.photo_fit(batch, clothing)
         start = start or self.fresh_heads()  # ``_fit`` refines a copy
-        targets = PhotoTargets.of(batch)
-        with torch.no_grad():
-            delta, camera = start(features)
-        before = self.measure(delta, camera, targets)
-        with torch.no_grad():  # the plausibility terms refer to CRNet's own prediction, so warm starts cannot drift
-            own_delta, own_camera = own(features)
-        fit = PhotoFit(features, targets, self._lengths(self.losses.template + own_delta), own_camera[:, 5], batch.get("outside"),
-                       batch.get("outside_clothing"))
         deadline = began + (cfg.frame_time_budget_s if frame else cfg.time_budget_s)
         caps = cfg.frame_iterations if frame else cfg.iterations
-        heads, iterations = self._fit(start, fit, cfg.lr_camera, caps, deadline)
+        heads, iterations, refit = self._fit(start, fit, caps, deadline, refit=not frame)
         objective = self._final_objective(heads, fit)
-        if not frame and cfg.enabled and self._wants_refit(heads, fit):
-            bold, bold_iterations = self._fit(start, fit, cfg.lr_camera * cfg.restart_camera_lr_scale, [2 * caps[0], *caps[1:]], deadline)
-            bold_objective = self._final_objective(bold, fit)
-            if bold_objective < objective:
-                heads, iterations, objective = bold, bold_iterations, bold_objective
+        fit.complete()
         with torch.no_grad():
-            delta, camera = heads(features)
-        return Refinement(delta[0], camera[0], before, self.measure(delta, camera, targets), iterations,
-                          time.perf_counter() - began, heads, objective)
+            before = self.measure(*start(fit.features), fit.targets)
+            delta, camera = heads(fit.features)
+        return Refinement(delta[0], camera[0], before, self.measure(delta, camera, fit.targets), iterations,
+                          time.perf_counter() - began, heads, objective, refit)
 
-    def _fit(self, start: Heads, fit: PhotoFit, lr_camera: float, caps: list[int], deadline: float) -> tuple[Heads, list[int]]:
-        """The three phases on a copy of ``start``; the refined heads and each phase's iterations."""
-        heads, cfg = start.copy(), self.cfg
+    @torch.no_grad()
+    def photo_fit(self, batch: dict[str, torch.Tensor], clothing: Callable[[], dict[str, torch.Tensor]] | None = None) -> PhotoFit:
+        """The objective's references for one photo's batch (``run``): the shared feature, the
+        targets (the contacts' alone while ``clothing`` is pending) and CRNet's own prediction."""
+        features = self.model.features(batch["inputs"])
+        if clothing is None:
+            targets = PhotoTargets.of(batch)
+        else:
+            none = torch.zeros(len(features), 0)
+            targets = PhotoTargets(batch["keypoints_uv"], batch["visibility"], none[..., None].expand(-1, -1, 2), none.bool(),
+                                   torch.zeros(len(features), dtype=torch.bool))
+        own_delta, own_camera = Heads.of(self.model)(features)  # the plausibility terms refer to it: warm starts cannot drift
+        return PhotoFit(features, targets, self._lengths(self.losses.template + own_delta), own_camera[:, 5], batch.get("outside"),
+                        batch.get("outside_clothing"), pending=clothing)
+
+    def _fit(self, start: Heads, fit: PhotoFit, caps: list[int], deadline: float, refit: bool) -> tuple[Heads, list[int], str | None]:
+        """The three phases on a copy of ``start``: the refined heads, each phase's iterations and the
+        refit's outcome (``Refinement.refit``). With ``refit``, phases 1 and 2 that leave the garment
+        in a wrong basin (``_wants_refit``) run again from ``start`` with a bolder camera phase, and
+        the pair with the lower objective goes on to phase 3."""
+        cfg = self.cfg
+        if not cfg.enabled:
+            return start.copy(), [0, 0, 0], None
+        heads, iterations = self.first_phases(start, fit, cfg.lr_camera, caps, deadline)
+        outcome = None
+        if refit and self._wants_refit(heads, fit):
+            bold, bold_iterations = self.first_phases(start, fit, cfg.lr_camera * cfg.restart_camera_lr_scale, [2 * caps[0], caps[1]],
+                                                      deadline)
+            outcome = "bolder" if self._final_objective(bold, fit) < self._final_objective(heads, fit) else "kept"
+            if outcome == "bolder":
+                heads, iterations = bold, bold_iterations
         scale_c, scale_d = cfg.phase3_lr_scale
         shape = [(module, lr) for module, lr in ((heads.hem, cfg.lr_hem), (heads.offsets, cfg.lr_offsets_m)) if module is not None]
-        groups = [[(heads.camera, lr_camera)], [(heads.deformation, cfg.lr_deformation)],
-                  [(heads.camera, lr_camera * scale_c), (heads.deformation, cfg.lr_deformation * scale_d), *shape]]
-        iterations = [self._phase(heads, fit, phase_groups, phase_weights, cap, deadline) if cfg.enabled else 0
-                      for phase_groups, phase_weights, cap in zip(groups, self.phase_weights, caps)]
-        return heads, iterations
+        groups = [(heads.camera, cfg.lr_camera * scale_c), (heads.deformation, cfg.lr_deformation * scale_d), *shape]
+        return heads, [*iterations, self._phase(heads, fit, groups, self.phase_weights[2], caps[2], deadline)], outcome
+
+    def first_phases(self, start: Heads, fit: PhotoFit, lr_camera: float, caps: list[int],
+                     deadline: float = float("inf")) -> tuple[Heads, list[int]]:
+        """Phases 1 (camera, at ``lr_camera``) and 2 (deformation) on a copy of ``start``: the heads
+        and their iterations (``caps``: their caps)."""
+        heads = start.copy()
+        return heads, [self._phase(heads, fit, [(heads.camera, lr_camera)], self.phase_weights[0], caps[0], deadline),
+                       self._phase(heads, fit, [(heads.deformation, self.cfg.lr_deformation)], self.phase_weights[1], caps[1], deadline)]
 
     @torch.no_grad()
     def _final_objective(self, heads: Heads, fit: PhotoFit) -> float:
@@ -234,8 +273,8 @@ class Refiner:
         delta, camera = heads(fit.features)
         person, _ = fit.mask_distances(project(self.losses.template + delta, Camera.from_vector(camera)))
         outside = float((person > 0).float().mean())
-        return (outside > cfg.restart_outside_share
-                and self.losses.percent(delta, camera, fit.targets)["Lc_pct"] < cfg.restart_contact_below_pct)
+        contact_pct = PERCENT_OF_CROP * float(self.losses.contact(delta, camera, fit.targets)["loss"])
+        return outside > cfg.restart_outside_share and contact_pct < cfg.restart_contact_below_pct
 
     @staticmethod
     def _weights(weights: PhaseWeights, fit: PhotoFit) -> PhaseWeights:
@@ -243,6 +282,8 @@ class Refiner:
         return weights if fit.targets.any_clothing else replace(weights, silhouette=0.0, clothing=0.0)
 
     def _objective(self, heads: Heads, fit: PhotoFit, weights: PhaseWeights) -> torch.Tensor:
+        if weights.silhouette or weights.clothing:
+            fit.complete()
         weights = self._weights(weights, fit)
         cloth, delta, camera = heads.outputs(fit.features)
         loss = weights.contact * self.losses.contact(cloth, camera, fit.targets)["loss"]  # the hem length leaves the contacts

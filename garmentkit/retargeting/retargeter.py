@@ -6,6 +6,7 @@ photos or video frames reuse them; ``garmentkit.retarget`` (the Python API) and 
 
 import time
 from collections.abc import Callable, Sequence
+from contextlib import nullcontext
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -17,10 +18,10 @@ from garmentkit.errors import InputError
 from garmentkit.frontend.detect import DetectionResult, Frontend
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.model.photo_losses import PhotoTargets
-from garmentkit.photo import as_batch, outside_clothing_distance, outside_distance, photo_arrays
+from garmentkit.photo import as_batch, clothing_arrays, outside_clothing_distance, outside_distance, person_arrays
 from garmentkit.retargeting.photo_camera import PhotoCamera
 from garmentkit.retargeting.predictors import CRNetPredictor, UniversalPredictor
-from garmentkit.retargeting.refine import Heads, Refiner
+from garmentkit.retargeting.refine import Heads, Refiner, one_thread
 from garmentkit.retargeting.result import RetargetState
 from garmentkit.train.checkpoint import find_checkpoint
 
@@ -91,13 +92,14 @@ class Retargeter:
         self.template = self.bundle.vertices.astype(np.float32)
 
     def detect(self, image: np.ndarray, mask: np.ndarray | None = None, person: int | None = None,
-               box: Sequence[float] | None = None, previous: DetectionResult | None = None) -> DetectionResult:
+               box: Sequence[float] | None = None, previous: DetectionResult | None = None, wait: bool = True) -> DetectionResult:
         """The front end on ``image`` with the garment's segmentation classes; following the person
-        of ``previous`` (the last video frame's detection) when given."""
+        of ``previous`` (the last video frame's detection) when given. ``wait=False``: the clothing
+        may still be segmented when this returns (``Frontend.run``)."""
         classes = self.bundle.spec.segmentation_classes
         if previous is not None and mask is None:
             return self.frontend.follow(image, classes, previous, person, box)
-        return self.frontend.run(image, classes, mask=mask, person=person, box=box)
+        return self.frontend.run(image, classes, mask=mask, person=person, box=box, wait=wait)
 
     def _start(self, previous: "Retargeted | None", warm_start: str) -> Heads | None:
         """The heads a video frame's refinement starts from (None: CRNet's own)."""
@@ -113,8 +115,8 @@ class Retargeter:
         last video frame's result, whose person is followed and whose refined heads warm-start this
         frame's refinement."""
         tick = time.perf_counter()
-        detection = self.detect(image, mask, person, box, previous.detection if previous is not None else None)
-        detect_seconds = time.perf_counter() - tick
+        detection = self.detect(image, mask, person, box, previous.detection if previous is not None else None, wait=False)
+        detect_seconds = time.perf_counter() - tick  # the person; the clothing is segmented while ``fit`` begins
         result = self.fit(image, detection, refine, previous)
         result.seconds = {"detect": detect_seconds, **result.seconds}
         return result
@@ -128,22 +130,30 @@ class Retargeter:
         (``camera``) or neither (``none``; ``VideoConfig.warm_start``)."""
         seconds = {}
         start = self._start(previous, warm_start)
-        # a person without clothing found (or an empty --mask) fits with the contacts alone: the arrays'
-        # ``has_clothing`` gives L_d weight 0 (export warns, see ``export.fit_warnings``)
-        arrays = photo_arrays(detection, self.resolution, allow_no_clothing=True)
-        batch = as_batch({**arrays, "outside": outside_distance(detection), "outside_clothing": outside_clothing_distance(detection)})
-        prediction = self.predictor.predict(batch, detection, refine and self.refine_cfg.enabled)
+        batch = as_batch({**person_arrays(detection, self.resolution), "outside": outside_distance(detection)})
+
+        def clothing() -> dict[str, torch.Tensor]:
+            # a person without clothing found (or an empty --mask) fits with the contacts alone: the arrays'
+            # ``has_clothing`` gives L_d weight 0 (export warns, see ``export.fit_warnings``)
+            return as_batch({**clothing_arrays(detection, allow_no_clothing=True), "outside_clothing": outside_clothing_distance(detection)})
+
+        # the network (and the universal path's body fit) need the person alone: the clothing may still be
+        # segmented meanwhile (``Frontend.run(wait=False)``) on the other core, and is waited for when
+        # refinement needs it
+        with nullcontext() if detection.clothing_ready else one_thread():
+            prediction = self.predictor.predict(batch, detection, refine and self.refine_cfg.enabled)
         delta, camera = prediction.delta, prediction.camera
         seconds.update(prediction.seconds)
         refinement = None
         if refine and self.refine_cfg.enabled:
-            refinement = self.refiner.run(batch, start, frame=previous is not None)
+            refinement = self.refiner.run(batch, start, frame=previous is not None, clothing=clothing)
             seconds["refine"] = refinement.seconds
             final_delta, final_camera = refinement.delta.numpy(), refinement.camera.numpy()
             before, after, iterations = refinement.before, refinement.after, refinement.iterations
         else:
             final_delta, final_camera = delta, camera
-            before = after = self.refiner.measure(torch.from_numpy(delta)[None], torch.from_numpy(camera)[None], PhotoTargets.of(batch))
+            before = after = self.refiner.measure(torch.from_numpy(delta)[None], torch.from_numpy(camera)[None],
+                                                  PhotoTargets.of({**batch, **clothing()}))
             iterations = [0, 0, 0]
         vertices = self.template + final_delta
         return Retargeted(
