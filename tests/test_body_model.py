@@ -65,3 +65,23 @@ def test_shape_changes_height(body):
     tall = state.vertices[1, :, 2].max() - state.vertices[1, :, 2].min()
     short = state.vertices[0, :, 2].max() - state.vertices[0, :, 2].min()
     assert tall - short > 0.15
+
+
+def test_keypoints_and_points_equal_the_whole_forward_pass(body):
+    """The body fit's fast path (keypoints from the contracted regressor, only the asked vertices
+    skinned) gives what ``forward`` gives, values and gradients, on random poses and shapes."""
+    from garmentkit.body.model import BodyModel
+
+    generator = torch.Generator().manual_seed(0)
+    shape = torch.rand(2, len(body.shape_names), generator=generator).requires_grad_(True)
+    angles = 0.3 * torch.randn(2, len(body.bone_labels), 3, generator=generator)
+    pose = body.identity_pose(2)
+    pose[:, :, :3, :3] = torch.linalg.matrix_exp(torch.cross(angles[..., None, :].expand(-1, -1, 3, -1),
+                                                              torch.eye(3).expand(2, len(body.bone_labels), 3, 3), dim=-1))
+    points = torch.arange(0, len(body.rest_vertices), 7)
+    fast = body.keypoints_and_points(pose, shape, points)
+    slow = BodyModel.keypoints_and_points(body, pose, shape, points)
+    for a, b in zip(fast, slow):
+        assert torch.allclose(a, b, atol=1e-4), float((a - b).abs().max())
+    gradients = [torch.autograd.grad(sum(p.square().sum() for p in out), shape)[0] for out in (fast, slow)]
+    assert torch.allclose(*gradients, rtol=1e-3, atol=1e-3)

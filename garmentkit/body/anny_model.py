@@ -8,12 +8,14 @@ first build about a minute and about 900 MB, later builds a few seconds); ``watc
 reports that first build's progress (``garmentkit warmup`` shows it).
 """
 
+import functools
 import os
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
+import roma
 import torch
 import trimesh
 
@@ -92,6 +94,7 @@ class AnnyBodyModel(BodyModel):
         model = anny.Anny(topology="anny-full", skinning_method="lbs").to(dtype=torch.float32)
         model.eval()
         self._model = model
+        self._kept_points: tuple[torch.Tensor, ...] | None = None  # ``_points_bases``' last set
         self.bone_labels = list(model.bone_labels)
         self.shape_names = list(model.phenotype_labels)
         regressor = anny.KeypointsRegressor.coco(model)
@@ -173,6 +176,60 @@ class AnnyBodyModel(BodyModel):
         transforms, _ = model.get_bone_transforms(pose, rest["rest_bone_poses"])
         rest_vertices = rest["rest_vertices"].expand(transforms.shape[0], -1, -1)
         return model.get_skinned_vertices(rest_vertices, transforms), transforms @ self._canonical_inverse
+
+    def keypoints_and_points(self, pose: torch.Tensor, shape: torch.Tensor, points: torch.Tensor
+                             ) -> tuple[torch.Tensor, torch.Tensor]:
+        """``BodyModel.keypoints_and_points`` without skinning the whole surface: the keypoints are
+        linear in the bone transforms once the regressor, the skinning weights and the blend shapes
+        are contracted (``_keypoint_bases``), and only the ``points`` are shaped and skinned. Equal to
+        ``forward`` (tests/test_body_model.py) for anny's cached bone orientations; other settings of
+        anny take the default."""
+        model = self._model
+        if model.bone_orientation != "cached" or model.rest_orientation_refiner is not None or model.root_identity_orientation:
+            return super().keypoints_and_points(pose, shape, points)
+        pose, phenotype, local, facial = model.get_tensor_inputs(pose, shape, None, None)
+        coefficients = model._get_phenotype_blendshape_coefficients(phenotype, local, facial)
+        heads = model.template_bone_heads[None] + torch.einsum("cjd,bc->bjd", model.bone_heads_blendshapes, coefficients)
+        orientation = roma.special_procrustes(model.bone_template_orientation_matrices[None]
+                                              + torch.einsum("ba,akij->bkij", coefficients, model.bone_orientation_blendshapes))
+        rest_poses = roma.Rigid(linear=orientation, translation=heads).to_homogeneous()
+        transforms, _ = model.get_bone_transforms(pose, rest_poses)
+        base, blend, reach = self._keypoint_bases
+        rest = base[None] + torch.einsum("bc,ckjd->bkjd", coefficients, blend)  # (B, K, J, 3) regressed rest points per bone
+        keypoints = torch.einsum("bjmn,bkjn->bkm", transforms[..., :3, :3], rest) + torch.einsum("kj,bjm->bkm", reach, transforms[..., :3, 3])
+        template, shapes, weights = self._points_bases(points)
+        surface = template[None] + torch.einsum("cpd,bc->bpd", shapes, coefficients)
+        skin = torch.einsum("nj,bjik->bnik", weights, transforms[..., :3, :])
+        return keypoints, (skin[..., :3] * surface[..., None, :]).sum(-1) + skin[..., 3]
+
+    def _points_bases(self, points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Template (N, 3), blend shapes (C, N, 3) and skinning weights (N, J) of the vertices
+        ``points``, kept for the last set asked (a fit asks for the same one every step)."""
+        kept = self._kept_points
+        if kept is None or not torch.equal(kept[0], points):
+            model = self._model
+            kept = (points.clone(), model.template_vertices[points], model.blendshapes[:, points].contiguous(),
+                    model.dense_vertex_bone_weights[points])
+            self._kept_points = kept
+        return kept[1:]
+
+    @functools.cached_property
+    def _keypoint_bases(self) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """The keypoint regressor contracted with the skinning weights and the rest surface:
+        ``base`` (K, J, 3) = sum_v r_kv w_vj template_v, ``blend`` (C, K, J, 3) the same of each blend
+        shape, ``reach`` (K, J) = sum_v r_kv w_vj; each keypoint's own vertices only (0.1 s, once)."""
+        model = self._model
+        with torch.no_grad():
+            regressor = torch.from_numpy(self._regressor)
+            weights = model.dense_vertex_bone_weights[:BODY_VERTEX_COUNT]
+            template, shapes = model.template_vertices[:BODY_VERTEX_COUNT], model.blendshapes[:, :BODY_VERTEX_COUNT]
+            base, blend = [], []
+            for row in regressor:
+                used = torch.nonzero(row).flatten()
+                weighted = row[used, None] * weights[used]  # (n, J)
+                base.append(weighted.T @ template[used])
+                blend.append(torch.einsum("nj,cnd->cjd", weighted, shapes[:, used]))
+            return torch.stack(base), torch.stack(blend, dim=1), regressor @ weights
 
     def forward(self, pose: torch.Tensor | None = None, shape: torch.Tensor | None = None) -> BodyState:
         vertices, transforms = self._full_forward(pose, shape)

@@ -120,6 +120,14 @@ class BodyModel(ABC):
         applied in the frame its parent carries), or None. shape: (B, S) in [0, 1], or None for canonical.
         """
 
+    def keypoints_and_points(self, pose: torch.Tensor, shape: torch.Tensor, points: torch.Tensor
+                             ) -> tuple[torch.Tensor, torch.Tensor]:
+        """(B, K, 3) keypoints and (B, N, 3) body vertices ``points`` (N,) of ``forward(pose, shape)``,
+        differentiable: what a body fit needs each step. A model may give them without the whole
+        surface (anny does, 3x faster); this default slices ``forward``."""
+        state = self.forward(pose, shape)
+        return state.keypoints, state.vertices[:, points]
+
     @property
     @abstractmethod
     def bone_parts(self) -> list[str]:

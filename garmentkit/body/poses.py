@@ -28,12 +28,10 @@ ARM_MODE_DOFS = ("shoulder_raise", "shoulder_forward", "elbow_bend")
 LEG_DOFS = ("hip_forward", "hip_side", "hip_twist", "knee_bend")
 
 
-def axis_rotations(axis: np.ndarray, degrees: torch.Tensor) -> torch.Tensor:
-    """(B, 3, 3) rotations by ``degrees`` (B,) about ``axis`` (right-handed; Rodrigues, differentiable)."""
+def _cross_matrix(axis: np.ndarray) -> torch.Tensor:
+    """(3, 3) float32 cross-product matrix of the unit vector along ``axis``."""
     unit = np.asarray(axis, np.float64) / np.linalg.norm(axis)
-    cross = torch.tensor([[0.0, -unit[2], unit[1]], [unit[2], 0.0, -unit[0]], [-unit[1], unit[0], 0.0]], dtype=torch.float32)
-    theta = torch.deg2rad(degrees.float())[:, None, None]
-    return torch.eye(3) + theta.sin() * cross + (1.0 - theta.cos()) * (cross @ cross)
+    return torch.tensor([[0.0, -unit[2], unit[1]], [unit[2], 0.0, -unit[0]], [-unit[1], unit[0], 0.0]], dtype=torch.float32)
 
 
 def triangular(rng: np.random.Generator, spec: list[float]) -> float:
@@ -66,6 +64,17 @@ class PoseSampler:
         self._elbow_axis = np.cross(self._arm_axis, -_Y)  # positive bend brings the forearm forward
         thigh = joints[left["calf"]] - joints[left["thigh"]]
         self._thigh_axis = thigh / np.linalg.norm(thigh)
+        factors = self._rotation_factors()
+        bones = [bone for bone, _, _ in factors]
+        assert len(set(bones)) == len(bones), "a bone posed twice"
+        padded = [axes + [(_X, None, 0.0)] * (3 - len(axes)) for _, _, axes in factors]
+        self._factor_bone = torch.tensor(bones)
+        self._factor_mirrored = torch.tensor([mirrored for _, mirrored, _ in factors])
+        self._factor_angle = torch.tensor([[len(self.angle_names) if name is None else self.angle_names.index(name) for _, name, _ in axes]
+                                           for axes in padded])
+        self._factor_share = torch.tensor([[share for _, _, share in axes] for axes in padded], dtype=torch.float32)
+        self._factor_cross = torch.stack([torch.stack([_cross_matrix(axis) for axis, _, _ in axes]) for axes in padded])  # (R, 3, 3, 3)
+        self._factor_cross_squared = self._factor_cross @ self._factor_cross
 
     def sample(self, rng: np.random.Generator) -> np.ndarray:
         """(len(angle_names),) float32 angles in degrees; the ``*_mode`` entries are indices into
@@ -96,40 +105,40 @@ class PoseSampler:
         values["leg_mode"] = float(mode)
         return np.array([values[n] for n in self.angle_names], dtype=np.float32)
 
-    def _side(self, angles: dict[str, torch.Tensor], side: str) -> dict[int, torch.Tensor]:
-        """Left-side-convention rotations (B, 3, 3) of one side's bones, by bone index."""
-        a = {dof: angles[f"{side}_{dof}"] for dof in ARM_DOFS + LEG_DOFS}
-        shoulder = (axis_rotations(-_X, a["shoulder_forward"]) @ axis_rotations(-_Y, a["shoulder_raise"])
-                    @ axis_rotations(self._arm_axis, a["shoulder_twist"]))
-        hip = (axis_rotations(-_X, a["hip_forward"]) @ axis_rotations(-_Y, a["hip_side"])
-               @ axis_rotations(self._thigh_axis, a["hip_twist"]))
-        bone = {role: pair[0 if side == "left" else 1] for role, pair in self._rig.limbs.items()}
-        return {
-            bone["clavicle"]: axis_rotations(-_Y, a["clavicle_raise"]),
-            bone["upperarm"]: shoulder,
-            bone["forearm"]: axis_rotations(self._elbow_axis, a["elbow_bend"]),
-            bone["thigh"]: hip,
-            bone["calf"]: axis_rotations(_X, a["knee_bend"]),
-        }
+    def _rotation_factors(self) -> list[tuple[int, bool, list[tuple[np.ndarray, str, float]]]]:
+        """Each posed bone, whether it is a right-side bone (posed in the left side's convention,
+        then mirrored), and its rotation as a product of axis rotations: (axis, angle name, share)."""
+        rig, factors = self._rig, []
+        for bones, prefix in ((rig.spine, "spine"), (rig.neck, "neck")):
+            for bone, share in bones.items():
+                factors.append((bone, False, [(axis, f"{prefix}_{dof}", share) for axis, dof in ((_X, "flexion"), (_Y, "side"), (_Z, "twist"))]))
+        for side in ("left", "right"):
+            bone = {role: pair[0 if side == "left" else 1] for role, pair in rig.limbs.items()}
+            mirrored = side == "right"
+            factors += [
+                (bone["clavicle"], mirrored, [(-_Y, f"{side}_clavicle_raise", 1.0)]),
+                (bone["upperarm"], mirrored, [(-_X, f"{side}_shoulder_forward", 1.0), (-_Y, f"{side}_shoulder_raise", 1.0),
+                                              (self._arm_axis, f"{side}_shoulder_twist", 1.0)]),
+                (bone["forearm"], mirrored, [(self._elbow_axis, f"{side}_elbow_bend", 1.0)]),
+                (bone["thigh"], mirrored, [(-_X, f"{side}_hip_forward", 1.0), (-_Y, f"{side}_hip_side", 1.0),
+                                           (self._thigh_axis, f"{side}_hip_twist", 1.0)]),
+                (bone["calf"], mirrored, [(_X, f"{side}_knee_bend", 1.0)]),
+            ]
+        return factors
 
     def transforms(self, angles: np.ndarray | torch.Tensor) -> torch.Tensor:
         """(B, J, 4, 4) float32 pose parameters for (B, len(angle_names)) angle vectors; differentiable
-        in the angles when they are a tensor (the benchmark's body fit optimises them)."""
+        in the angles when they are a tensor (the body fit optimises them). Every bone's rotation is
+        made at once: Rodrigues on all factors (``_rotation_factors``), three factors a bone."""
         angles = torch.as_tensor(angles, dtype=torch.float32)
         angles = angles[None] if angles.ndim == 1 else angles
-        named = dict(zip(self.angle_names, angles.unbind(dim=1)))
-        rotations: dict[int, torch.Tensor] = {}
-        for bones, prefix in ((self._rig.spine, "spine"), (self._rig.neck, "neck")):
-            for bone, share in bones.items():
-                rotations[bone] = (axis_rotations(_X, share * named[f"{prefix}_flexion"])
-                                   @ axis_rotations(_Y, share * named[f"{prefix}_side"])
-                                   @ axis_rotations(_Z, share * named[f"{prefix}_twist"]))
+        padded = torch.cat([angles, angles.new_zeros(len(angles), 1)], dim=1)  # the last column: a factor of no rotation
+        theta = torch.deg2rad(padded[:, self._factor_angle] * self._factor_share)[..., None, None]  # (B, R, 3, 1, 1)
+        factors = torch.eye(3) + theta.sin() * self._factor_cross + (1.0 - theta.cos()) * self._factor_cross_squared
+        rotations = factors[:, :, 0] @ factors[:, :, 1] @ factors[:, :, 2]  # (B, R, 3, 3)
         mirror = torch.from_numpy(MIRROR).float()
-        for side in ("left", "right"):
-            for bone, rot in self._side(named, side).items():
-                rotations[bone] = rot if side == "left" else mirror @ rot @ mirror
-        eye = torch.eye(3).expand(len(angles), 3, 3)
-        blocks = torch.stack([rotations.get(b, eye) for b in range(self.bone_count)], dim=1)  # (B, J, 3, 3)
+        rotations = torch.where(self._factor_mirrored[:, None, None], mirror @ rotations @ mirror, rotations)
+        blocks = torch.eye(3).expand(len(angles), self.bone_count, 3, 3).index_copy(1, self._factor_bone, rotations)
         pose = torch.zeros(len(angles), self.bone_count, 4, 4)
         pose[..., 3, 3] = 1.0
         return torch.cat([torch.cat([blocks, pose[..., :3, 3:]], dim=-1), pose[..., 3:, :]], dim=-2)

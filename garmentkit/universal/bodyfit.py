@@ -99,11 +99,16 @@ class BodyFitter:
         self.pose_prior, self.shape_prior = priors
         self.points = torch.arange(0, len(body.rest_vertices), max(1, len(body.rest_vertices) // cfg.body_points))
 
-    def _bodies(self, z_pose: torch.Tensor, z_shape: torch.Tensor):
+    def _pose_shape(self, z_pose: torch.Tensor, z_shape: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Pose angles (B, len(angle_names)) and shape (B, S) of whitened variables."""
         angles = torch.zeros(len(z_pose), len(self.fitted))
         angles[:, torch.from_numpy(self.fitted)] = self.pose_prior.value(z_pose)
-        shape = self.shape_prior.value(z_shape).clamp(0.0, 1.0)
-        return self.body.forward(self.poses.transforms(angles), shape), angles, shape
+        return angles, self.shape_prior.value(z_shape).clamp(0.0, 1.0)
+
+    def _fitted(self, z_pose: torch.Tensor, z_shape: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """What each step's energy sees of the bodies: keypoints (B, K, 3) and the silhouette points (B, N, 3)."""
+        angles, shape = self._pose_shape(z_pose, z_shape)
+        return self.body.keypoints_and_points(self.poses.transforms(angles), shape, self.points)
 
     def fit(self, detection: DetectionResult, start: BodyStart | None = None) -> BodyFit:
         """The body and camera that best explain ``detection`` (its crop's keypoints and person mask),
@@ -116,15 +121,16 @@ class BodyFitter:
         silhouette = _SilhouetteTargets.of(detection, cfg)
         names = list(self.body.keypoint_names)
 
-        def keypoints_2d(state, camera):
-            return project(body2d.body_keypoints_3d(state.keypoints, names), Camera.from_vector(camera))
+        def keypoints_2d(keypoints, camera):
+            return project(body2d.body_keypoints_3d(keypoints, names), Camera.from_vector(camera))
 
-        def energy(state, camera, z_pose, z_shape, with_silhouette):
-            error = ((keypoints_2d(state, camera) - target) ** 2).sum(-1) / cfg.keypoint_sigma ** 2
+        def energy(bodies, camera, z_pose, z_shape, with_silhouette):
+            keypoints, points = bodies
+            error = ((keypoints_2d(keypoints, camera) - target) ** 2).sum(-1) / cfg.keypoint_sigma ** 2
             total = (error * weight).sum(-1) / weight.sum().clamp(min=1e-6)
             total = total + cfg.pose_prior_weight * (z_pose ** 2).mean(-1) + cfg.shape_prior_weight * (z_shape ** 2).mean(-1)
             if with_silhouette:
-                uv = project(state.vertices[:, self.points], Camera.from_vector(camera))
+                uv = project(points, Camera.from_vector(camera))
                 total = total + cfg.silhouette_weight * silhouette.energy(uv) / cfg.silhouette_sigma
             return total
 
@@ -138,15 +144,15 @@ class BodyFitter:
         # (2) pose, shape and camera to the keypoints; (3) with the person mask
         for iterations, with_silhouette in ((cfg.pose_iterations, False), (cfg.silhouette_iterations, True)):
             def closure():
-                bodies, _, _ = self._bodies(z_pose, z_shape)
-                return energy(bodies, camera, z_pose, z_shape, with_silhouette)
+                return energy(self._fitted(z_pose, z_shape), camera, z_pose, z_shape, with_silhouette)
             _optimise([camera, z_pose, z_shape], closure, iterations, cfg.lr)
         with torch.no_grad():
-            state, angles, shape = self._bodies(z_pose, z_shape)
-            final = energy(state, camera, z_pose, z_shape, True)
+            final = energy(self._fitted(z_pose, z_shape), camera, z_pose, z_shape, True)
             best = int(final.argmin())
-        return BodyFit(vertices=state.vertices[best].numpy(), transforms=state.bone_transforms[best].numpy(),
-                       camera=camera[best].detach().numpy().copy(), angles=angles[best].numpy(), shape=shape[best].numpy(),
+            angles, shape = self._pose_shape(z_pose[best:best + 1], z_shape[best:best + 1])
+            state = self.body.forward(self.poses.transforms(angles), shape)
+        return BodyFit(vertices=state.vertices[0].numpy(), transforms=state.bone_transforms[0].numpy(),
+                       camera=camera[best].detach().numpy().copy(), angles=angles[0].numpy(), shape=shape[0].numpy(),
                        energy=float(final[best]), seconds=time.perf_counter() - tick)
 
     def _search(self, energy, names: list[str], target: torch.Tensor, weight: torch.Tensor):
@@ -155,13 +161,12 @@ class BodyFitter:
         cfg, count = self.cfg, self.cfg.yaw_hypotheses
         z_pose, z_shape = torch.zeros(count, int(self.fitted.sum())), torch.zeros(count, len(self.body.shape_names))
         with torch.no_grad():
-            mean_state, _, _ = self._bodies(z_pose[:1], z_shape[:1])
+            mean = [part.expand(count, -1, -1) for part in self._fitted(z_pose[:1], z_shape[:1])]
         yaws = torch.arange(count) * (2 * math.pi / count)
-        camera = torch.stack([_initial_camera(mean_state, float(y), names, target, weight) for y in yaws])
-        state = _expand(mean_state, count)
-        camera = _optimise([camera], lambda: energy(state, camera, z_pose, z_shape, False), cfg.camera_iterations, cfg.lr)
+        camera = torch.stack([_initial_camera(mean[0][:1], float(y), names, target, weight) for y in yaws])
+        camera = _optimise([camera], lambda: energy(mean, camera, z_pose, z_shape, False), cfg.camera_iterations, cfg.lr)
         with torch.no_grad():
-            keep = energy(state, camera, z_pose, z_shape, False).argsort()[:2]
+            keep = energy(mean, camera, z_pose, z_shape, False).argsort()[:2]
         return camera[keep].detach().clone(), z_pose[keep].clone(), z_shape[keep].clone()
 
 
@@ -202,16 +207,11 @@ class _SilhouetteTargets:
         return total
 
 
-def _expand(state, count: int):
-    return type(state)(state.vertices.expand(count, -1, -1), state.keypoints.expand(count, -1, -1),
-                       state.bone_transforms.expand(count, -1, -1, -1))
-
-
-def _initial_camera(state, yaw: float, names: list[str], target: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
-    """(6,) a camera at ``yaw`` whose scale and shift best map the body's keypoints onto ``target``
-    (weighted least squares, closed form)."""
+def _initial_camera(keypoints: torch.Tensor, yaw: float, names: list[str], target: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
+    """(6,) a camera at ``yaw`` whose scale and shift best map the body's keypoints (1, K, 3) onto
+    ``target`` (weighted least squares, closed form)."""
     unit = torch.tensor([[yaw, 0.0, 0.0, 0.0, 0.0, 1.0]])
-    seen = project(body2d.body_keypoints_3d(state.keypoints, names), Camera.from_vector(unit))[0]
+    seen = project(body2d.body_keypoints_3d(keypoints, names), Camera.from_vector(unit))[0]
     w = weight[:, None] / weight.sum().clamp(min=1e-6)
     p_mean, q_mean = (w * seen).sum(0), (w * target).sum(0)
     p, q = seen - p_mean, target - q_mean
