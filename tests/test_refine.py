@@ -77,7 +77,7 @@ def test_clothing_given_late_refines_as_clothing_given_at_once(setup):
     assert torch.equal(at_once.delta, given_late.delta) and torch.equal(at_once.camera, given_late.camera)
     assert at_once.before == given_late.before and at_once.after == given_late.after
     deferred = retargeter.detect(load_image(ASTRONAUT), wait=False)
-    assert np.array_equal(deferred.clothing_crop, detection.clothing_crop) and deferred.clothing_ready
+    assert np.array_equal(deferred.clothing_crop, detection.clothing_crop)
     assert np.array_equal(deferred.clothing_mask, detection.clothing_mask)
 
 

@@ -68,11 +68,6 @@ class DetectionResult:
     timings_ms: dict[str, float] = field(default_factory=dict)
 
     @property
-    def clothing_ready(self) -> bool:
-        """Whether the clothing masks are made (reading them will not wait)."""
-        return not isinstance(self.found_clothing, Future) or self.found_clothing.done()
-
-    @property
     def clothing(self) -> Clothing:
         """The clothing masks (waiting for the segmenter while it is still at work)."""
         if isinstance(self.found_clothing, Future):

@@ -6,7 +6,6 @@ photos or video frames reuse them; ``garmentkit.retarget`` (the Python API) and 
 
 import time
 from collections.abc import Callable, Sequence
-from contextlib import nullcontext
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -138,9 +137,10 @@ class Retargeter:
             return as_batch({**clothing_arrays(detection, allow_no_clothing=True), "outside_clothing": outside_clothing_distance(detection)})
 
         # the network (and the universal path's body fit) need the person alone: the clothing may still be
-        # segmented meanwhile (``Frontend.run(wait=False)``) on the other core, and is waited for when
-        # refinement needs it
-        with nullcontext() if detection.clothing_ready else one_thread():
+        # segmented meanwhile (``Frontend.run(wait=False)``) on the other core, or a video's next frame be
+        # detected there, so this runs on one thread, as refinement does (a clip on the universal path:
+        # 1.30 against 1.17 frames/s); the clothing is waited for when refinement needs it
+        with one_thread():
             prediction = self.predictor.predict(batch, detection, refine and self.refine_cfg.enabled)
         delta, camera = prediction.delta, prediction.camera
         seconds.update(prediction.seconds)
