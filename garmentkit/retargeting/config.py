@@ -48,7 +48,7 @@ class RefineConfig:
 
     enabled: bool = True
     iterations: list[int] = values_field(10, 10, 40)  # caps of phases 1, 2, 3 (3: on the annotated photos, issue 20)
-    frame_iterations: list[int] = values_field(5, 5, 15)  # caps of a video frame
+    frame_iterations: list[int] = values_field(2, 2, 20)  # caps of a video frame (most of its budget to phase 3: docs/method.md, Video)
     lr_camera: float = 2e-3  # Adam on the camera head
     lr_deformation: float = 1e-3  # Adam on the deformation head
     phase3_lr_scale: list[float] = values_field(0.01, 0.1)  # camera, deformation (paper)
@@ -73,7 +73,7 @@ class RefineConfig:
     tolerance: float = 1e-3
     patience: int = 5
     time_budget_s: float = 3.0  # a cap for slow machines (the slowest annotated photo: 1.9 s with detection, 2-core CPU)
-    frame_time_budget_s: float = 0.2  # the budget of a video frame (keeps >= 2 frames/s; dev clips: 2D error 5.91 % against 5.87 at 0.3 s)
+    frame_time_budget_s: float = 0.25  # the budget of a video frame (>= 2 frames/s whole process on the real clips: docs/method.md)
 
     def __post_init__(self) -> None:
         for name in ("iterations", "frame_iterations"):
