@@ -142,9 +142,10 @@ def test_a_garment_without_a_checkpoint_is_retargeted_by_the_universal_model(mon
 
 def test_a_clip_of_a_garment_without_a_checkpoint_runs_frame_by_frame(monkeypatch):
     """The video path on the universal model: every frame draped afresh (no warm start from a
-    previous frame's drape), one fit per frame."""
+    previous frame's drape), one fit per frame (the smoothing window off, which would average the
+    mirrored frame's garment with its neighbours')."""
     monkeypatch.setattr(retargeter, "find_checkpoint", lambda bundle: None)
-    fitter = garmentkit.load("tshirt", overrides=["video.warm_start=heads"])
+    fitter = garmentkit.load("tshirt", overrides=["video.warm_start=heads", "video.smooth_sigma=0"])
     assert fitter.retargeter.predictor.name == "universal"
     image = cv2.cvtColor(cv2.imread(str(ASTRONAUT)), cv2.COLOR_BGR2RGB)
     fits = list(fitter.clip([image, image[:, ::-1].copy(), image]))
