@@ -124,7 +124,7 @@ class BodyModel(ABC):
                              ) -> tuple[torch.Tensor, torch.Tensor]:
         """(B, K, 3) keypoints and (B, N, 3) body vertices ``points`` (N,) of ``forward(pose, shape)``,
         differentiable: what a body fit needs each step. A model may give them without the whole
-        surface (anny does, 3x faster); this default slices ``forward``."""
+        surface (anny does, about 2x faster a step: 19-21 against 10 ms); this default slices ``forward``."""
         state = self.forward(pose, shape)
         return state.keypoints, state.vertices[:, points]
 

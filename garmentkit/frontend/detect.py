@@ -49,7 +49,9 @@ class DetectionResult:
     pixels, visibility, person mask), ``clothing_crop`` (R, R) bool and ``boundary`` (N, 2), the
     clothing contour points the silhouette loss L_d uses. ``found_clothing`` holds the
     ``Clothing``, or its future while the segmenter is still at work (``Frontend.run(...,
-    wait=False)``): reading a clothing attribute waits for it.
+    wait=False)``): reading a clothing attribute waits for it. ``timings_ms``: ``total`` is the time
+    until the result was returned (without the clothing when it was deferred); ``clothing`` is added
+    when the segmenter is done.
     """
 
     image_size: tuple[int, int]
