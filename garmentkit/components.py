@@ -19,6 +19,7 @@ from garmentkit.plugins.registry import component, garment_path
 from garmentkit.retargeting.retargeter import Retargeter
 from garmentkit.stages import Stage, StageContext
 from garmentkit.synth.sample import SampleGenerator
+from garmentkit.train.checkpoint import find_checkpoint
 
 
 def load_garment(name: str) -> GarmentBundle:
@@ -47,7 +48,12 @@ def build_frontend(cfg: GarmentkitConfig) -> Frontend:
 def stage_context(cfg: GarmentkitConfig, progress: bool = True) -> StageContext:
     """What the stages of one run share: ``cfg``, its body model and front end (each built once)."""
     return StageContext(cfg, functools.partial(load_body_model, cfg.body.model),
-                        functools.cache(functools.partial(frontend_for, cfg.detect)), progress)
+                        functools.cache(functools.partial(frontend_for, cfg.detect)), progress, checkpoint_of=garment_checkpoint)
+
+
+def garment_checkpoint(name: str) -> Path | None:
+    """The checkpoint of garment ``name`` (registered, else shipped), or None."""
+    return find_checkpoint(load_garment(name))
 
 
 def load_stage(name: str, context: StageContext) -> Stage:

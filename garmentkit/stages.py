@@ -32,14 +32,16 @@ class StageResult:
 class StageContext:
     """What a stage gets from the edge: the validated config (``garmentkit.config_schema.
     GarmentkitConfig``: every section a typed dataclass), the configured body model and front end,
-    and whether to show progress bars. The factories build on first use and return the same object
-    after; ``body_factory`` is picklable, so worker processes build their own body model with it."""
+    whether to show progress bars, and the checkpoint a garment name stands for (``train.init``). The
+    factories build on first use and return the same object after; ``body_factory`` is picklable, so
+    worker processes build their own body model with it."""
 
     config: Any
     body_factory: Callable[[], BodyModel]
     frontend_factory: Callable[[], Frontend]
     progress: bool = True
     section_name: str = ""  # the stage this context was handed to (names a plugin stage's own section)
+    checkpoint_of: Callable[[str], Path | None] = lambda garment: None  # a garment's checkpoint by name (train.init)
 
     @property
     def body(self) -> BodyModel:

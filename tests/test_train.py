@@ -111,7 +111,10 @@ def test_a_run_can_start_from_another_runs_checkpoint(tiny):
                   f"train.init={first.folder / 'checkpoint'}")
     (a, _), (b, _) = (load_checkpoint(r.folder / "checkpoint", bundle) for r in (first, started))
     assert all(torch.allclose(p, q, atol=1e-3) for p, q in zip(a.parameters(), b.parameters()))  # barely moved from the init
-    with pytest.raises(loop.TrainingError, match="other model"):
+    starts = [[r["start"] for r in map(json.loads, (x.folder / "metrics.jsonl").read_text().splitlines()) if "start" in r]
+              for x in (first, started)]
+    assert starts == [["from scratch"], [f"continuing {first.folder / 'checkpoint'}"]]  # auto: no donor of this model shape
+    with pytest.raises(ConfigError, match="other model"):
         run(overrides, bundle, "train.steps=2", "model.compressor_dim=64", "train.run=third", f"train.init={first.folder / 'checkpoint'}")
 
 
@@ -238,3 +241,48 @@ def test_full_training_uses_real_photos(tiny, tmp_path):
     assert real["photos"] == 3 and set(real["per_photo"]) == {p.name for p in photos}
     assert all(0 < v["Ld_pct"] < 100 and 0 <= v["Lc_pct"] < 200 for v in real["per_photo"].values())
     assert "real photos" in (evaluated.folder / "evaluation.md").read_text()
+
+
+def test_another_garments_checkpoint_gives_its_encoder_and_camera_head(tmp_path):
+    from garmentkit.model.config import ModelConfig
+    from garmentkit.model.crnet import CRNet
+    from garmentkit.train.start import init_folder, start_model
+
+    cfg, dress, shipped = ModelConfig(), load_garment("dress"), {g: find_checkpoint(load_garment(g)) for g in ("tshirt", "sleeveless")}
+    checkpoint_of = shipped.get
+    assert init_folder("auto", "dress", checkpoint_of, cfg) == shipped["tshirt"]
+    assert init_folder("auto", "tshirt", checkpoint_of, cfg) == shipped["sleeveless"]  # never its own weights
+    assert init_folder("auto", "dress", checkpoint_of, ModelConfig(resolution=64, pool_size=2)) is None  # other model: scratch
+    assert init_folder("", "dress", checkpoint_of, cfg) is None
+    assert init_folder("sleeveless", "dress", checkpoint_of, cfg) == shipped["sleeveless"]
+    with pytest.raises(ConfigError, match="garment 'dress' has no checkpoint"):
+        init_folder("dress", "tshirt", checkpoint_of, cfg)
+
+    torch.manual_seed(0)
+    fresh = CRNet(cfg, dress.output_size)
+    begun = start_model(shipped["tshirt"], dress, cfg, lambda: fresh)
+    donor, _ = load_checkpoint(shipped["tshirt"], load_garment("tshirt"))
+    assert begun.how == "transferred" and "encoder and camera head from" in begun.describe()
+    ours, theirs = begun.model.state_dict(), donor.state_dict()
+    body_reading = [k for k in ours if k.startswith(("encoder.", "camera_head."))]
+    assert body_reading and all(torch.equal(ours[k], theirs[k]) for k in body_reading)
+    assert ours["deformation_head.mlp.0.weight"].shape == theirs["deformation_head.mlp.0.weight"].shape
+    assert begun.model.deformation_head.vertex_count == dress.output_size != donor.deformation_head.vertex_count
+    with pytest.raises(ConfigError, match="other model"):
+        start_model(shipped["tshirt"], dress, ModelConfig(compressor_dim=64), lambda: CRNet(ModelConfig(compressor_dim=64), dress.output_size))
+
+
+def test_a_run_from_another_garments_checkpoint_keeps_its_frozen_encoder(tiny, tmp_path):
+    overrides, bundle, _ = tiny
+    first = run(overrides, bundle, "train.steps=2", "train.run=donor")
+    donor = shutil.copytree(first.folder / "checkpoint", tmp_path / "donor")
+    meta = json.loads((donor / "checkpoint.json").read_text())
+    (donor / "checkpoint.json").write_text(json.dumps({**meta, "garment": "other"}))  # as if trained for another garment
+    started = run(overrides, bundle, "train.steps=2", "train.run=borrowed", "train.transfer_lr=0", f"train.init={donor}")
+    (a, _), (b, _) = (load_checkpoint(r.folder / "checkpoint", bundle) for r in (first, started))
+    body_reading = [(name, p) for name, p in b.named_parameters() if name.startswith(("encoder.", "camera_head."))]
+    theirs = dict(a.named_parameters())
+    assert body_reading and all(torch.equal(p, theirs[name]) for name, p in body_reading)  # frozen at share 0
+    assert b.deformation_head.mlp[-1].weight.abs().sum() > 0  # the fresh head (zero-initialised output) trained
+    record = json.loads((started.folder / "metrics.jsonl").read_text().splitlines()[0])
+    assert record == {"step": 0, "start": f"encoder and camera head from {donor}, a fresh deformation head"}

@@ -202,5 +202,9 @@ def load_optimizer_state(folder: Path, optimizer: torch.optim.Optimizer) -> bool
         state.setdefault(int(index), {})[name] = value
     for index, values in rest["state"].items():
         state.setdefault(int(index), {}).update(values)
-    optimizer.load_state_dict({"state": state, "param_groups": rest["param_groups"]})
+    try:
+        optimizer.load_state_dict({"state": state, "param_groups": rest["param_groups"]})
+    except ValueError as exc:  # e.g. written by a garmentkit whose optimizer had other parameter groups
+        raise InputError(f"checkpoint {folder}: its optimizer state does not fit this run ({' '.join(str(exc).split())[:80]}); "
+                         f"delete the folder to train the run afresh") from None
     return True

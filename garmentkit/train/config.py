@@ -35,7 +35,7 @@ class AugmentConfig:
 class TrainConfig:
     """``garmentkit train``: CRNet on a garment's synthetic shards (plus real photos for L_c / L_d)."""
 
-    steps: int = 5000  # optimizer steps (about 15 min on 2 CPU cores at the default model)
+    steps: int = 1000  # optimizer steps (~4 min on 2 CPU cores from another garment's encoder; from scratch 5000 suit, ~15 min)
     batch_size: int = 32
     optimizer: str = "adam"  # adam, or sgd as in the paper (then lr 0.01 and momentum 0.9 suit)
     lr: float = 1e-3
@@ -56,7 +56,11 @@ class TrainConfig:
     device: str = "auto"  # auto: CUDA with mixed precision when present, else CPU
     threads: int = 0  # torch CPU threads (0: torch's default)
     run: str = "default"  # name of the run in the checkpoint store
-    init: str = ""  # a checkpoint folder to start from (e.g. fine-tune train=full from a synthetic run)
+    # where the run starts (garmentkit.train.start): auto (another garment's encoder and camera head, see DONORS),
+    # a checkpoint folder or garment name (the same garment's: continued whole), or empty (from scratch)
+    init: str = "auto"
+    transfer_lr: float = 0.3  # lr share of an encoder and camera head taken from another garment (train.init)
+    transfer_warmup: float = 0.25  # share of the steps over which that lr ramps up from 0 (the fresh head learns first)
     augment: AugmentConfig = field(default_factory=AugmentConfig)
 
     def __post_init__(self) -> None:
@@ -67,6 +71,8 @@ class TrainConfig:
         require(0.0 <= self.momentum < 1.0, "train.momentum", "must be in [0, 1)")
         require(self.weight_decay >= 0.0, "train.weight_decay", "must be >= 0")
         require(0.0 <= self.final_lr <= 1.0, "train.final_lr", "must be in [0, 1]")
+        require(0.0 <= self.transfer_lr <= 1.0, "train.transfer_lr", "must be in [0, 1]")
+        require(0.0 <= self.transfer_warmup <= 1.0, "train.transfer_warmup", "must be in [0, 1]")
         require(self.contact_weight >= 0.0 and self.silhouette_weight >= 0.0, "train.contact_weight",
                 "the loss weights must be >= 0")
         require(self.validation_shards >= 1, "train.validation_shards", "must be at least 1")

@@ -40,6 +40,7 @@ from garmentkit.train.checkpoint import (CheckpointMeta, load_checkpoint, load_o
 from garmentkit.train.curve import write_loss_curve
 from garmentkit.train.metrics_log import append_record, trim_log
 from garmentkit.train.real import RealImages
+from garmentkit.train.start import BODY_READING_PARTS, CheckpointOf, init_folder, start_model
 
 CHECKPOINT = "checkpoint"
 METRICS_FILE, CURVE_FILE = "metrics.jsonl", "loss_curve.png"
@@ -103,9 +104,12 @@ def _device(name: str) -> torch.device:
 class Trainer:
     """One training run of CRNet for ``bundle`` on the finished shards in ``shards``."""
 
-    def __init__(self, cfg, bundle: GarmentBundle, shards: ShardSet, frontend: Callable[[], Frontend], progress: bool = True) -> None:
-        """``cfg``: the typed config; ``frontend()``: the front end for ``train.real_images`` (built only if needed)."""
+    def __init__(self, cfg, bundle: GarmentBundle, shards: ShardSet, frontend: Callable[[], Frontend], progress: bool = True,
+                 checkpoint_of: CheckpointOf = lambda garment: None) -> None:
+        """``cfg``: the typed config; ``frontend()``: the front end for ``train.real_images`` (built only if needed);
+        ``checkpoint_of(name)``: the checkpoint a garment name in ``train.init`` stands for (``garmentkit.train.start``)."""
         self.cfg, self.bundle, self.progress = cfg, bundle, progress
+        self.checkpoint_of = checkpoint_of
         self.train_cfg = cfg.train
         self.loss_cfg = cfg.loss
         self.model_cfg = cfg.model
@@ -137,11 +141,21 @@ class Trainer:
         model.camera_head.set_normalisation(*camera_statistics(np.stack([s["camera"] for s in samples])))
         return model
 
-    def _optimizer(self, model: CRNet) -> torch.optim.Optimizer:
+    def _optimizer(self, model: CRNet, transferred: bool) -> torch.optim.Optimizer:
+        """Two parameter groups: the body-reading parts (when they came from another garment's checkpoint:
+        ``train.transfer_lr`` x the lr, ramped up from 0 over the first ``train.transfer_warmup`` of the
+        steps; frozen at share 0) and the deformation head; each group's ``scale`` and ``ramp`` are saved with it."""
         t = self.train_cfg
+        body = [p for name, p in model.named_parameters() if name.startswith(BODY_READING_PARTS)]
+        head = [p for name, p in model.named_parameters() if not name.startswith(BODY_READING_PARTS)]
+        ramp = round(t.transfer_warmup * t.steps) if transferred else 0
+        groups = [{"params": body, "scale": t.transfer_lr if transferred else 1.0, "ramp": ramp},
+                  {"params": head, "scale": 1.0, "ramp": 0}]
+        for parameter in body:  # frozen at share 0: no backward pass through the encoder at all
+            parameter.requires_grad_(groups[0]["scale"] > 0)
         if t.optimizer == "sgd":
-            return torch.optim.SGD(model.parameters(), lr=t.lr, momentum=t.momentum, weight_decay=t.weight_decay)
-        return torch.optim.Adam(model.parameters(), lr=t.lr, weight_decay=t.weight_decay)
+            return torch.optim.SGD(groups, lr=t.lr, momentum=t.momentum, weight_decay=t.weight_decay)
+        return torch.optim.Adam(groups, lr=t.lr, weight_decay=t.weight_decay)
 
     def _lr(self, step: int) -> float:
         t = self.train_cfg
@@ -220,24 +234,24 @@ class Trainer:
     def run(self) -> TrainResult:
         t, seed = self.train_cfg, int(self.cfg.seed)
         checkpoint = self.folder / CHECKPOINT
-        start, validation = 0, {}
+        start, validation, begun = 0, {}, None
         if (checkpoint / "checkpoint.json").is_file():
             meta = read_meta(checkpoint)
             if meta.step >= t.steps:
                 return TrainResult(self.folder, checkpoint, meta.step, meta.metrics, meta.step, skipped=True)
             model, meta = load_checkpoint(checkpoint, self.bundle)
             start, validation = meta.step, meta.metrics
-        elif t.init:
-            model, init = load_checkpoint(Path(t.init), self.bundle)
-            if init.model != asdict(self.model_cfg):
-                raise TrainingError(f"train.init={t.init} was trained with other model.* settings than this run")
         else:
-            model = self._fresh_model()
+            begun = start_model(init_folder(t.init, self.bundle.name, self.checkpoint_of, self.model_cfg),
+                                self.bundle, self.model_cfg, self._fresh_model)
+            model = begun.model
         model = model.to(self.device).train()
-        optimizer = self._optimizer(model)
+        optimizer = self._optimizer(model, transferred=begun is not None and begun.how == "transferred")
         if start:
             load_optimizer_state(checkpoint, optimizer)
         self._trim_log(start)
+        if begun is not None and self.rank == 0:
+            self._log({"step": 0, "start": begun.describe()})
         wrapped = model
         if self.world > 1:
             if not dist.is_initialized():
@@ -250,13 +264,15 @@ class Trainer:
         per_epoch = math.ceil(len(self.train_set) / self.world / t.batch_size)
         bar = tqdm(total=t.steps, initial=start, desc=f"train {self.bundle.name}", unit="step",
                    disable=not self.progress or self.rank != 0, dynamic_ncols=True)
+        if begun is not None and self.progress and self.rank == 0:
+            bar.write(f"train {self.bundle.name}: {begun.describe()}")
         step, tick, first = start, time.perf_counter(), start
         while step < t.steps:
             epoch, offset = divmod(step, per_epoch)
             sampler = EpochSampler(len(self.train_set), seed, epoch, offset * t.batch_size, self.rank, self.world)
             for batch in self._loader(train_data, sampler, workers):
                 for group in optimizer.param_groups:
-                    group["lr"] = self._lr(step)
+                    group["lr"] = self._lr(step) * group["scale"] * min(1.0, step / group["ramp"] if group["ramp"] else 1.0)
                 with torch.autocast(self.device.type, enabled=self.device.type == "cuda"):
                     loss, logged = self._synthetic_loss(wrapped, batch, step)
                     if self.real is not None and step % t.real_every == t.real_every - 1:

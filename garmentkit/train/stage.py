@@ -22,7 +22,7 @@ class TrainStage:
             raise ConfigError("train.contact_weight / train.silhouette_weight act on real photos: "
                               "give a folder of them with train.real_images=DIR")
         shards = ShardSet.open(plan(cfg, bundle).folder, bundle)
-        result = Trainer(cfg, bundle, shards, self.context.frontend_factory, self.context.progress).run()
+        result = Trainer(cfg, bundle, shards, self.context.frontend_factory, self.context.progress, self.context.checkpoint_of).run()
         files = [p for p in (result.checkpoint, result.folder / "metrics.jsonl", result.folder / "loss_curve.png") if p.exists()]
         summary = {"step": result.step, "resumed_from": result.resumed_from, **result.validation}
         return StageResult(result.folder, files, summary, skipped=result.skipped)
