@@ -19,7 +19,7 @@ from garmentkit.components import load_body_model, load_garment, stage_context
 from garmentkit.config import load_config
 from garmentkit.data.shards import ShardSet
 from garmentkit.data.torch_dataset import SyntheticDataset
-from garmentkit.errors import ConfigError, InputError
+from garmentkit.errors import BundleError, ConfigError, InputError
 from garmentkit.synth.dataset import synthesize
 from garmentkit.train import loop
 from garmentkit.train.augment import Augmenter, mirror_map
@@ -257,6 +257,12 @@ def test_another_garments_checkpoint_gives_its_encoder_and_camera_head(tmp_path)
     assert init_folder("sleeveless", "dress", checkpoint_of, cfg) == shipped["sleeveless"]
     with pytest.raises(ConfigError, match="garment 'dress' has no checkpoint"):
         init_folder("dress", "tshirt", checkpoint_of, cfg)
+
+    def unknown(name):
+        raise BundleError(f"unknown garment '{name}'")
+
+    with pytest.raises(ConfigError, match="train.init=nosuch: not a checkpoint folder, and unknown garment 'nosuch'"):
+        init_folder("nosuch", "dress", unknown, cfg)
 
     torch.manual_seed(0)
     fresh = CRNet(cfg, dress.output_size)

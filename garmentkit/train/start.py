@@ -17,7 +17,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from garmentkit.errors import ConfigError
+from garmentkit.errors import ConfigError, GarmentkitError
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.model.crnet import CRNet
 from garmentkit.model.config import ModelConfig
@@ -60,7 +60,10 @@ def init_folder(init: str, garment: str, checkpoint_of: CheckpointOf, model_cfg:
         return None
     if "/" in init or Path(init).is_dir():
         return Path(init)
-    folder = checkpoint_of(init)
+    try:
+        folder = checkpoint_of(init)
+    except GarmentkitError as exc:  # an unknown garment: say which key it came from
+        raise ConfigError(f"train.init={init}: not a checkpoint folder, and {exc}") from None
     if folder is None:
         raise ConfigError(f"train.init={init}: garment '{init}' has no checkpoint to start from")
     return folder
