@@ -3,9 +3,11 @@
 - empty: from scratch (a fresh network, its basis and camera normalisation fitted on this set);
 - a checkpoint of the same garment: continued whole (e.g. ``train=full`` from a synthetic run);
 - another garment's checkpoint: its **encoder and camera head** start this run, the deformation
-  head starts fresh on this garment's basis. The input ``s`` is body-only (limbs + person mask) and
-  the camera distribution is the synthesize stage's for every garment, so reading the body and the
-  camera is the same job whichever garment a network was trained for; only ΔM is the garment's own;
+  head starts fresh on this garment's basis (the trainer runs the borrowed parts at
+  ``train.transfer_lr`` of the lr, ramped over ``train.transfer_warmup``). The input ``s`` is the
+  person's limbs and silhouette, with no channel of the garment's own, and the poses, shapes and
+  cameras are the synthesize stage's for every garment, so reading the body and the camera is the
+  same job whichever garment a network was trained for; only ΔM is the garment's own;
 - ``auto``: the checkpoint of the first garment in ``DONORS`` that is not the one being trained
   (so no garment starts from its own weights), or from scratch when that checkpoint has other
   ``model.*`` settings (e.g. ``model=paper``) or none exists.
