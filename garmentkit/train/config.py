@@ -48,7 +48,7 @@ class TrainConfig:
     real_every: int = 4  # one real batch after this many synthetic ones
     real_batch_size: int = 8
     validation_shards: int = 4  # the last finished shards, never trained on
-    validate_every: int = 500
+    validate_every: int = 250  # 4 points on the validation curve of a default run
     checkpoint_every: int = 250
     log_every: int = 20
     workers: int = 0  # DataLoader processes (0: in this process; fastest on 2 cores with the input cache)

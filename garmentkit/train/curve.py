@@ -21,7 +21,9 @@ def write_loss_curve(log: Path, target: Path, title: str) -> Path:
         points = [(r["step"], r[key]) for r in records if key in r]
         if points:
             steps, values = zip(*points)
-            axis.plot(steps, values, label=key, color=colour, marker="o" if key.startswith("val") else None, markersize=3)
+            # the 3D line dashed: on its own axis it often lies right on the 2D one
+            axis.plot(steps, values, label=key, color=colour, marker="o" if key.startswith("val") else None, markersize=3,
+                      linestyle="--" if axis is millimetres else "-")
     left.set(title=f"{title}: losses", xlabel="step", yscale="log")
     right.set(title="validation (held-out shards)", xlabel="step", ylabel="2D error, % of the crop side")
     millimetres.set_ylabel("3D vertex error, mm")
