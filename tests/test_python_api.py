@@ -94,7 +94,8 @@ def python_example() -> str:
 
 @pytest.mark.slow
 def test_the_documented_example_runs_in_a_fresh_process_after_a_subpackage_import(tmp_path):
-    script = "import garmentkit.retargeting.refine\n" + python_example()
+    # and fitting imports no torch._dynamo (torch.optim's first use: ~2 s of a fresh process)
+    script = "import garmentkit.retargeting.refine\n" + python_example() + "import sys\nassert 'torch._dynamo' not in sys.modules\n"
     env = dict(os.environ, GARMENTKIT_HOME=str(tmp_path / "home"))
     result = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True, text=True, timeout=300, env=env)
     assert result.returncode == 0, result.stderr

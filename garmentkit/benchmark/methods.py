@@ -33,8 +33,9 @@ REFINED = "+refine"
 #: Part of every result's key: raise it when a method's code changes what it returns, so stored
 #: results of the old code are not reused (2: the photo's edge is no silhouette for L_d and the fit;
 #: 3: refinement's Adam steps fused, numerically a little different; 4: the clothing mask recut by
-#: GrabCut, refinement's phase 3 with the clothing containment, hem length and free offsets).
-METHODS_VERSION = 4
+#: GrabCut, refinement's phase 3 with the clothing containment, hem length and free offsets;
+#: 5: the body fit's Adam fused, its cosine schedule in closed form).
+METHODS_VERSION = 5
 BODY_FIT_ROWS = ("bodyfit", "bodyfit+clothing")
 UNIVERSAL = "universal"
 #: The truth's row (``SyntheticSource.oracle``): how much error is left when the body and camera are exact.

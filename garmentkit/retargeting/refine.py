@@ -21,6 +21,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from garmentkit import metrics
+from garmentkit.adam import Adam
 from garmentkit.camera import Camera, project
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.garment.cutting import undirected_edges
@@ -149,15 +150,6 @@ def one_thread() -> Iterator[None]:
         torch.set_num_threads(threads)
 
 
-def _warm_up_optimizer() -> None:
-    """Take one Adam step on a dummy tensor: torch imports its optimizer machinery (about a
-    second, sympy among it) on first use, which belongs to loading, not to a photo's time budget."""
-    weight = torch.zeros(1, requires_grad=True)
-    optimizer = torch.optim.Adam([weight], fused=True)
-    weight.square().sum().backward()
-    optimizer.step()
-
-
 class Refiner:
     """Refines a trained CRNet's prediction for single photos of ``bundle``'s garment."""
 
@@ -172,7 +164,6 @@ class Refiner:
         person, clothing = cfg.containment_weights, cfg.clothing_containment_weights
         self.phase_weights = [PhaseWeights(1.0, 0.0, person[0], clothing[0]), PhaseWeights(1.0, 0.0, person[1], clothing[1]),
                               PhaseWeights(cfg.phase3_contact_weight, cfg.silhouette_weight, person[2], clothing[2])]
-        _warm_up_optimizer()
 
     def fresh_heads(self) -> Heads:
         """The model's own heads with the hem length and free offsets at their start (refinement fits a copy)."""
@@ -314,8 +305,7 @@ class Refiner:
         for module in (heads.deformation, heads.camera, heads.hem, heads.offsets):
             if module is not None:
                 module.requires_grad_(any(module is m for m in modules))
-        # fused: one kernel for all the heads' weights, 8x faster a step than foreach on this CPU (0.34 vs 2.7 ms)
-        optimizer = torch.optim.Adam([{"params": list(m.parameters()), "lr": lr} for m, lr in groups], fused=True)
+        optimizer = Adam((m.parameters(), lr) for m, lr in groups)
         history: list[float] = []
         best, best_state = float("inf"), None
         for step in range(cap):
@@ -332,7 +322,7 @@ class Refiner:
                 old = history[-1 - self.cfg.patience]
                 if abs(old - value) <= self.cfg.tolerance * max(abs(old), 1e-12):
                     break
-            optimizer.zero_grad(set_to_none=True)
+            optimizer.zero_grad()
             loss.backward()
             optimizer.step()
         else:

@@ -21,6 +21,7 @@ import torch
 import torch.nn.functional as F
 
 from garmentkit import body2d
+from garmentkit.adam import Adam
 from garmentkit.body.model import BodyModel
 from garmentkit.universal.config import BodyFitConfig
 from garmentkit.body.poses import PoseSampler
@@ -225,13 +226,11 @@ def _optimise(parameters: list[torch.Tensor], closure, iterations: int, lr: floa
     """Adam on ``parameters`` (in place) for ``iterations`` steps of ``closure().sum()``, cosine-decayed."""
     for p in parameters:
         p.requires_grad_(True)
-    optimiser = torch.optim.Adam(parameters, lr=lr)
-    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, max(1, iterations))
-    for _ in range(iterations):
+    optimiser = Adam([(parameters, lr)])
+    for step in range(iterations):
         optimiser.zero_grad()
         closure().sum().backward()
-        optimiser.step()
-        schedule.step()
+        optimiser.step(0.5 * (1 + math.cos(math.pi * step / max(1, iterations))))
     for p in parameters:
         p.requires_grad_(False)
     return parameters[0]
