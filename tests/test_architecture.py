@@ -28,7 +28,7 @@ MODULE_STRING = re.compile(r"^(garmentkit(?:\.\w+)+)(?::\w+)?$")
 #: dotted path (below ``garmentkit.``) is placed on its own.
 LAYERS: list[tuple[str, set[str]]] = [
     ("core", {"errors", "paths", "atomic", "o3d", "geometry", "camera", "config_checks", "cache_keys",
-              "keypoint_calibration", "body2d", "metrics", "ray_cluster"}),
+              "keypoint_calibration", "body2d", "metrics", "ray_cluster", "worker_processes", "adam"}),
     ("body", {"body"}),
     ("render", {"render"}),
     ("viewer", {"viewer"}),

@@ -2,8 +2,6 @@
 models once and taking its share of the cores as threads (N workers never oversubscribe them)."""
 
 import multiprocessing
-import multiprocessing.connection
-import os
 import signal
 import threading
 from collections.abc import Iterator
@@ -12,34 +10,22 @@ from dataclasses import replace
 
 from garmentkit.batch.inputs import Job
 from garmentkit.batch.worker import Settings, Worker
-from garmentkit.synth.pool import children_threads
+from garmentkit.worker_processes import children_threads, cores, exit_with_parent
 
 
 #: The worker of this process (in a worker process: set by the pool's initializer).
 _process_worker: Worker | None = None
 
 
-def _exit_with_parent() -> None:
-    """End this worker process as soon as the batch's process is gone (killed: no worker is left
-    behind to write beside a rerun's; an export cut short leaves only a hidden staging folder)."""
-    multiprocessing.connection.wait([multiprocessing.parent_process().sentinel])
-    os._exit(1)
-
-
 def _start_worker(settings: Settings) -> None:
     global _process_worker
     signal.signal(signal.SIGINT, signal.SIG_DFL)  # Ctrl-C ends the workers at once; the batch's process writes the summary
-    threading.Thread(target=_exit_with_parent, daemon=True).start()
+    threading.Thread(target=exit_with_parent, daemon=True).start()  # an export cut short leaves only a hidden staging folder
     _process_worker = Worker(settings)
 
 
 def _run_job(job: Job) -> str:
     return _process_worker.run(job)
-
-
-def cores() -> int:
-    """The CPU cores this process may use."""
-    return len(os.sched_getaffinity(0))
 
 
 def run_local(settings: Settings, jobs: list[Job], processes: int = 1) -> Iterator[str]:

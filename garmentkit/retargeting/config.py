@@ -48,7 +48,7 @@ class RefineConfig:
 
     enabled: bool = True
     iterations: list[int] = values_field(10, 10, 40)  # caps of phases 1, 2, 3 (3: on the annotated photos, issue 20)
-    frame_iterations: list[int] = values_field(2, 2, 20)  # caps of a video frame (most of its budget to phase 3: docs/method.md, Video)
+    frame_iterations: list[int] = values_field(5, 5, 40)  # caps of a video frame (docs/method.md, Video: phase 3's length counts)
     lr_camera: float = 2e-3  # Adam on the camera head
     lr_deformation: float = 1e-3  # Adam on the deformation head
     phase3_lr_scale: list[float] = values_field(0.01, 0.1)  # camera, deformation (paper)
@@ -73,7 +73,7 @@ class RefineConfig:
     tolerance: float = 1e-3
     patience: int = 5
     time_budget_s: float = 3.0  # a cap for slow machines (the slowest annotated photo: 1.9 s with detection, 2-core CPU)
-    frame_time_budget_s: float = 0.25  # the budget of a video frame (>= 2 frames/s whole process on the real clips: docs/method.md)
+    frame_time_budget_s: float = 0.6  # the budget of a video frame (frames fitted two at a time, video.fit_processes: >= 2 frames/s whole process on the real clips)
 
     def __post_init__(self) -> None:
         for name in ("iterations", "frame_iterations"):
@@ -145,6 +145,7 @@ class VideoConfig:
     keypoint_min_cutoff_hz: float = 4.0  # (1 Hz lagged: 2D error +0.6 points on a dev clip)
     keypoint_beta: float = 20.0
     viewer_frames: int = 300  # viewer.html shows at most this many frames (evenly strided), to stay small
+    fit_processes: int = 2  # refined frames fitted side by side in this many worker processes (warm_start=none; 1: in this one)
 
     def __post_init__(self) -> None:
         require(1 <= self.every <= 10_000, "video.every", "must be in 1..10000")
@@ -155,3 +156,4 @@ class VideoConfig:
         require(0 <= self.keypoint_min_cutoff_hz <= 100, "video.keypoint_min_cutoff_hz", "must be in 0..100 Hz (0: off)")
         require(0 <= self.keypoint_beta <= 1000, "video.keypoint_beta", "must be in 0..1000")
         require(1 <= self.viewer_frames <= 10_000, "video.viewer_frames", "must be in 1..10000")
+        require(1 <= self.fit_processes <= 64, "video.fit_processes", "must be in 1..64 (1: fit in this process)")

@@ -64,13 +64,14 @@ class Retargeter:
     (``universal.use``): the garment's own CRNet (``checkpoint``, or the registered or shipped one), or
     the universal model for any garment (``auto``: when the garment has no checkpoint or is one of
     ``universal.prefer`` and no ``checkpoint`` is given), which needs
-    ``body()``, the configured body model. ``garmentkit.components.retargeter(cfg)`` builds the
-    configured one."""
+    ``body()``, the configured body model. ``frontend`` None: ``fit`` only (a video's fit worker,
+    ``retargeting.fit_workers``). ``garmentkit.components.retargeter(cfg)`` builds the configured one."""
 
-    def __init__(self, cfg, bundle: GarmentBundle, frontend: Frontend, checkpoint: Path | None = None,
+    def __init__(self, cfg, bundle: GarmentBundle, frontend: Frontend | None, checkpoint: Path | None = None,
                  body: Callable[[], BodyModel] | None = None) -> None:
         self.cfg = cfg
         self.bundle = bundle
+        self.given = (checkpoint, body)  # what another process needs to build the same (``fit_workers``)
         folder = checkpoint or find_checkpoint(self.bundle)
         use = cfg.universal.use
         preferred = checkpoint is None and self.bundle.name in cfg.universal.prefer
@@ -121,12 +122,13 @@ class Retargeter:
         return result
 
     def fit(self, image: np.ndarray, detection: DetectionResult, refine: bool = True,
-            previous: "Retargeted | None" = None, warm_start: str = "heads") -> Retargeted:
+            previous: "Retargeted | None" = None, warm_start: str = "heads", frame: bool | None = None) -> Retargeted:
         """CRNet (and refinement) on a photo the front end has already seen: ``run`` without the
         detection (the benchmark detects once and fits several methods). With ``previous`` (the last
         video frame's result) it is refined as a video frame (``RefineConfig.frame_iterations``),
         starting from ``previous``'s refined heads (``warm_start``: ``heads``), its camera head alone
-        (``camera``) or neither (``none``; ``VideoConfig.warm_start``)."""
+        (``camera``) or neither (``none``; ``VideoConfig.warm_start``). ``frame``: refine it as a
+        video frame or not, whatever ``previous`` is (a fit worker's frames have none)."""
         seconds = {}
         start = self._start(previous, warm_start)
         batch = as_batch({**person_arrays(detection, self.resolution), "outside": outside_distance(detection)})
@@ -146,7 +148,8 @@ class Retargeter:
         seconds.update(prediction.seconds)
         refinement = None
         if refine and self.refine_cfg.enabled:
-            refinement = self.refiner.run(batch, start, frame=previous is not None, clothing=clothing)
+            as_frame = previous is not None if frame is None else frame
+            refinement = self.refiner.run(batch, start, frame=as_frame, clothing=clothing)
             seconds["refine"] = refinement.seconds
             final_delta, final_camera = refinement.delta.numpy(), refinement.camera.numpy()
             before, after, iterations = refinement.before, refinement.after, refinement.iterations

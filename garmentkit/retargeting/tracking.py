@@ -20,6 +20,7 @@ import numpy as np
 from garmentkit.errors import InputError
 from garmentkit.frontend.detect import DetectionResult
 from garmentkit.retargeting.config import VideoConfig
+from garmentkit.retargeting.fit_workers import FitWorkers
 from garmentkit.retargeting.photo_camera import PhotoCamera
 from garmentkit.retargeting.retargeter import Retargeted, Retargeter
 from garmentkit.retargeting.smoothing import OneEuroFilter, WindowSmoother
@@ -64,8 +65,10 @@ class ClipTracker:
     """Retargets a clip's frames in order with ``retargeter`` (``cfg``: the ``video`` section;
     ``rate``: frames per second of the frames pushed). Detection runs one frame ahead on a thread of
     its own (following the person needs only the previous frame's detection), so it overlaps the
-    previous frame's refinement and drawing on the other core. Use it in a ``with`` block (or call
-    ``close``) so that thread ends with it."""
+    previous frame's refinement and drawing on the other core. Refined frames that start afresh
+    (``video.warm_start=none``) are fitted by ``video.fit_processes`` worker processes side by side
+    (``retargeting.fit_workers``; 1: in this process). Use it in a ``with`` block (or call
+    ``close``) so that thread and those processes end with it."""
 
     def __init__(self, retargeter: Retargeter, cfg: VideoConfig, rate: float, refine: bool = True,
                  person: int | None = None, box: Sequence[float] | None = None) -> None:
@@ -76,8 +79,14 @@ class ClipTracker:
         self.smoother: WindowSmoother[ClipFrame] = WindowSmoother(cfg.smooth_sigma, _values, _smoothed)
         self.detector = ThreadPoolExecutor(max_workers=1, thread_name_prefix="garmentkit-detect")
         self.detected: deque[tuple[int, int, np.ndarray, Future]] = deque()
+        parallel = refine and cfg.warm_start == "none" and cfg.fit_processes > 1
+        self.workers = FitWorkers(retargeter, cfg.fit_processes) if parallel else None
+        #: frames whose fit is under way: (frame, clip frame, rgb, detection or why skipped, its seconds,
+        #: the fit or its future, whether it started from the previous frame's)
+        self.fitting: deque[tuple[int, int, np.ndarray, DetectionResult | str, float, Retargeted | Future | None, bool]] = deque()
         self.last_detection: DetectionResult | None = None  # the detection thread's own
         self.previous: Retargeted | None = None
+        self.followed = False  # the frame before was fitted
 
     def __enter__(self) -> "ClipTracker":
         return self
@@ -86,35 +95,53 @@ class ClipTracker:
         self.close()
 
     def close(self) -> None:
-        """End the detection thread (pending detections are dropped)."""
+        """End the detection thread and the fit workers (pending frames are dropped)."""
         self.detector.shutdown(wait=True, cancel_futures=True)
+        if self.workers is not None:
+            self.workers.close()
 
     def push(self, frame: int, clip_frame: int, rgb: np.ndarray) -> list[ClipFrame]:
         """Take the next frame; the frames now ready (smoothed), in order."""
         self.detected.append((frame, clip_frame, rgb, self.detector.submit(self._detect, rgb)))
         ready = []
-        while len(self.detected) > 1:  # one detection stays in flight while the frame before it is fitted
-            ready += self._fit_next()
+        while len(self.detected) > 1:  # one detection stays in flight while the frames before it are fitted
+            self._start_fit()
+            while len(self.fitting) > (self.cfg.fit_processes if self.workers is not None else 0):
+                ready += self._finish_fit()
         return ready
 
     def finish(self) -> list[ClipFrame]:
         """The frames still held (the clip ended)."""
-        ready = []
         while self.detected:
-            ready += self._fit_next()
+            self._start_fit()
+        ready = []
+        while self.fitting:
+            ready += self._finish_fit()
         return ready + self.smoother.finish()
 
-    def _fit_next(self) -> list[ClipFrame]:
-        """Fit the oldest detected frame (warm-started from the previous fit) and pass it to the window."""
+    def _start_fit(self) -> None:
+        """Start fitting the oldest detected frame: on a worker, or here (warm-started from the previous fit)."""
         frame, clip_frame, rgb, future = self.detected.popleft()
         detection, seconds = future.result()
         warm = self.cfg.warm_start != "none" and self.previous is not None and self.previous.heads is not None
+        fit: Retargeted | Future | None
         if isinstance(detection, str):
-            result: Retargeted | str = detection
+            fit = None  # skipped: nobody found
+        elif self.workers is not None:  # refined as a video frame after a fitted frame, as here
+            fit = self.workers.submit(detection, self.refine, as_frame=self.followed)
         else:
-            result = self.retargeter.fit(rgb, detection, self.refine, self.previous, self.cfg.warm_start)
-            result.seconds = {"detect": seconds, **result.seconds}
-        self.previous = None if isinstance(result, str) else result
+            fit = self.retargeter.fit(rgb, detection, self.refine, self.previous, self.cfg.warm_start)
+        self.previous = fit if isinstance(fit, Retargeted) else None
+        self.followed = fit is not None
+        self.fitting.append((frame, clip_frame, rgb, detection, seconds, fit, warm))
+
+    def _finish_fit(self) -> list[ClipFrame]:
+        """Pass the oldest frame's fit (or why it was skipped) to the window."""
+        frame, clip_frame, rgb, detection, seconds, fit, warm = self.fitting.popleft()
+        if isinstance(detection, str):
+            return self.smoother.push(ClipFrame(frame, clip_frame, rgb, detection, False))
+        result = self.workers.result(fit, rgb, detection) if isinstance(fit, Future) else fit
+        result.seconds = {"detect": seconds, **result.seconds}
         return self.smoother.push(ClipFrame(frame, clip_frame, rgb, result, warm))
 
     def _detect(self, rgb: np.ndarray) -> tuple[DetectionResult | str, float]:

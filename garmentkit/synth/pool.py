@@ -3,18 +3,14 @@ and one thread for OpenMP/BLAS (set in the environment the workers start with)."
 
 import functools
 import multiprocessing
-import os
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 from garmentkit.body.model import BodyModel
 from garmentkit.garment.bundle import load_bundle
 from garmentkit.synth.sample import SampleGenerator
 from garmentkit.synth.shard_making import make_and_write
-
-THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-
+from garmentkit.worker_processes import children_threads
 
 class ShardWorker:
     """What a worker process keeps between shards: the config, the garment's folder, the body
@@ -48,22 +44,6 @@ def _start_worker(cfg, bundle_dir: str, body_factory: Callable[[], BodyModel]) -
 
 def _run_shard(job: tuple[int, int, str]) -> int:
     return _process_worker.run(*job)
-
-
-@contextmanager
-def children_threads(threads: int) -> Iterator[None]:
-    """OpenMP (open3d) and BLAS thread pools of ``threads`` in the processes started inside: with a
-    process per core, their own pools would oversubscribe the cores (measured: twice the time per sample)."""
-    saved = {name: os.environ.get(name) for name in THREAD_VARIABLES}
-    os.environ.update({name: str(threads) for name in THREAD_VARIABLES})
-    try:
-        yield
-    finally:
-        for name, value in saved.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
 
 
 def made_in_pool(cfg, bundle_dir: Path, body_factory: Callable[[], BodyModel], jobs: list[tuple[int, int, str]],

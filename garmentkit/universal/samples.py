@@ -39,7 +39,7 @@ from garmentkit.camera import project, rotation_matrix, to_pixels
 from garmentkit.render.raycast import Mesh, Scene, weak_perspective_rays
 from garmentkit.synth.body_surface import BodySurfaces
 from garmentkit.synth.framing import PersonFramer
-from garmentkit.synth.pool import children_threads
+from garmentkit.worker_processes import children_threads
 from garmentkit.synth.samplers import CameraSampler
 
 #: Bodies per body-model pass.
