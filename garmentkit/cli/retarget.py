@@ -64,8 +64,9 @@ def retarget(
 
     Examples: `garmentkit retarget` (the embedded photo), `garmentkit retarget me.jpg garment=longsleeve --texture denim.png`.
 
-    A video clip is retargeted whole, frame by frame, the person followed and the garment and camera
-    smoothed over a few frames (`video.every`, `video.max_frames`, `video.smooth_sigma`): overlay.mp4,
+    A video clip is retargeted whole, frame by frame (two fitted at a time in worker processes:
+    `video.fit_processes`), the person followed and the garment and camera smoothed over a few frames
+    (`video.every`, `video.max_frames`, `video.smooth_sigma`): overlay.mp4,
     frames/NNNNN.obj, cameras.json, video.json, viewer.html.
 
     Many photos (`garmentkit retarget photos/ garment=tshirt --out OUT/ --jobs 2`): one result folder
