@@ -157,7 +157,7 @@ def test_the_hem_length_moves_the_body_below_its_pivot_up_and_leaves_the_sleeves
     with torch.no_grad():
         hem.logit.fill_(-20.0)  # the shortest
     moved = (hem(delta) - delta)[0]
-    assert float(hem.factor) == pytest.approx(0.3, abs=1e-6)
+    assert float(hem.factor.detach()) == pytest.approx(0.3, abs=1e-6)
     assert torch.all(moved[:, :2] == 0)  # height only
     assert torch.all(moved[~hem.body] == 0)  # sleeves as they were
     heights = torch.from_numpy(bundle.vertices[:, 2]).float()
