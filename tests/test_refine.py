@@ -162,7 +162,7 @@ def test_the_hem_length_moves_the_body_below_its_pivot_up_and_leaves_the_sleeves
     assert torch.all(moved[~hem.body] == 0)  # sleeves as they were
     heights = torch.from_numpy(bundle.vertices[:, 2]).float()
     lowest = hem.body & (heights == heights[hem.body].min())
-    assert float(moved[lowest, 2].min()) > 0.1  # the hem rises by more than 10 cm
+    assert float(moved[lowest, 2].min().detach()) > 0.1  # the hem rises by more than 10 cm
 
 
 def test_free_offsets_cost_nothing_when_they_move_the_garment_as_a_whole():
