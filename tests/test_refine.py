@@ -171,10 +171,10 @@ def test_free_offsets_cost_nothing_when_they_move_the_garment_as_a_whole():
     offsets = FreeOffsets(len(bundle.vertices), edges, edge_length=0.01)
     with torch.no_grad():
         offsets.offsets.fill_(0.02)
-    assert float(offsets.roughness()) == pytest.approx(0.0, abs=1e-9) and float(offsets.size()) == pytest.approx(12.0, rel=1e-4)
+    assert float(offsets.roughness().detach()) == pytest.approx(0.0, abs=1e-9) and float(offsets.size().detach()) == pytest.approx(12.0, rel=1e-4)
     with torch.no_grad():
         offsets.offsets[0] += 0.01  # one vertex pulled a centimetre: rough
-    assert float(offsets.roughness()) > 0
+    assert float(offsets.roughness().detach()) > 0
 
 
 def test_a_clothing_mask_that_ends_above_the_garment_shortens_it(setup):
