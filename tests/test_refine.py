@@ -206,4 +206,4 @@ def test_a_clothing_mask_that_ends_above_the_garment_shortens_it(setup):
         return float((to_pixels(uv[0], size)[:, 1] > cut).float().mean())
 
     assert below_cut(shaped) < below_cut(plain) - 0.05, (below_cut(plain), below_cut(shaped))
-    assert float(shaped.heads.hem.factor) < 0.95
+    assert float(shaped.heads.hem.factor.detach()) < 0.95
