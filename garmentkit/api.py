@@ -102,13 +102,15 @@ class Fitter:
         return Fit.of(self.retargeter.run(_image(image), mask, person, box, self.refine, last), self.config)
 
     def clip(self, frames: Iterable[Image], rate: float = 25.0, person: int | None = None,
-             box: Sequence[float] | None = None) -> Iterator[Fit | None]:
+             box: Sequence[float] | None = None, processes: int = 1) -> Iterator[Fit | None]:
         """Fit a clip's frames (paths or RGB arrays, in order; ``rate`` frames per second) as
         ``garmentkit retarget CLIP`` does (``retargeting.tracking.ClipTracker``: the person followed,
         each frame refined, keypoints filtered, garment and camera smoothed over ``video.*``):
         one ``Fit`` per frame, in order (None for a frame without a person), each a few frames after
-        its frame went in (the smoothing window)."""
-        with ClipTracker(self.retargeter, self.config.video, rate, self.refine, person, box) as tracker:
+        its frame went in (the smoothing window). ``processes``: worker processes that fit frames side
+        by side (the CLI uses ``video.fit_processes``, 2); they run the calling script's top level
+        again, so a script that asks for them calls ``clip`` under ``if __name__ == "__main__":``."""
+        with ClipTracker(self.retargeter, self.config.video, rate, self.refine, person, box, processes) as tracker:
             for index, image in enumerate(frames):
                 yield from self._fits(tracker.push(index, index, _image(image)))
             yield from self._fits(tracker.finish())

@@ -15,8 +15,8 @@ UNBOUNDED = ["refine.frame_time_budget_s=60", "refine.time_budget_s=60"]
 
 
 def _clip(processes: int, frames: list[np.ndarray]) -> list:
-    cfg = load_config(["garment=tshirt", f"video.fit_processes={processes}", *UNBOUNDED])
-    with ClipTracker(load_retargeter(cfg), cfg.video, rate=25.0) as tracker:
+    cfg = load_config(["garment=tshirt", *UNBOUNDED])
+    with ClipTracker(load_retargeter(cfg), cfg.video, rate=25.0, processes=processes) as tracker:
         done = [f for t, rgb in enumerate(frames) for f in tracker.push(t, t, rgb)]
         return done + tracker.finish()
 

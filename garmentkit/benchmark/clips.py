@@ -96,7 +96,7 @@ def clip_scores(retargeter: Retargeter, frames: list[np.ndarray], refine: bool, 
     at ``rate`` per second), frames per second, the mean L_c of the frames' fits, and with ``truths``
     the mean per-frame 2D / 3D error (and with ``single_photos`` the same of each frame retargeted alone)."""
     done, tick = [], time.perf_counter()
-    with ClipTracker(retargeter, video, rate=rate, refine=refine) as tracker:
+    with ClipTracker(retargeter, video, rate=rate, refine=refine, processes=video.fit_processes) as tracker:
         for t, frame in enumerate(frames):
             done += tracker.push(t, t, frame)
         done += tracker.finish()

@@ -145,7 +145,7 @@ class VideoConfig:
     keypoint_min_cutoff_hz: float = 4.0  # (1 Hz lagged: 2D error +0.6 points on a dev clip)
     keypoint_beta: float = 20.0
     viewer_frames: int = 300  # viewer.html shows at most this many frames (evenly strided), to stay small
-    fit_processes: int = 2  # refined frames fitted side by side in this many worker processes (warm_start=none; 1: in this one)
+    fit_processes: int = 2  # `retarget CLIP` and the benchmark fit refined frames in this many worker processes (warm_start=none; 1: in the process)
 
     def __post_init__(self) -> None:
         require(1 <= self.every <= 10_000, "video.every", "must be in 1..10000")

@@ -66,12 +66,14 @@ class ClipTracker:
     ``rate``: frames per second of the frames pushed). Detection runs one frame ahead on a thread of
     its own (following the person needs only the previous frame's detection), so it overlaps the
     previous frame's refinement and drawing on the other core. Refined frames that start afresh
-    (``video.warm_start=none``) are fitted by ``video.fit_processes`` worker processes side by side
-    (``retargeting.fit_workers``; 1: in this process). Use it in a ``with`` block (or call
+    (``video.warm_start=none``) are fitted by ``processes`` worker processes side by side
+    (``retargeting.fit_workers``; 1: in this process). Spawned workers run the main script's top
+    level again, so only a program whose main script is garmentkit's own (the CLI, the benchmark,
+    ``video.fit_processes``) asks for them by default. Use it in a ``with`` block (or call
     ``close``) so that thread and those processes end with it."""
 
     def __init__(self, retargeter: Retargeter, cfg: VideoConfig, rate: float, refine: bool = True,
-                 person: int | None = None, box: Sequence[float] | None = None) -> None:
+                 person: int | None = None, box: Sequence[float] | None = None, processes: int = 1) -> None:
         self.retargeter, self.cfg, self.refine, self.person, self.box = retargeter, cfg, refine, person, box
         self.keypoints = (OneEuroFilter(rate, cfg.keypoint_min_cutoff_hz, cfg.keypoint_beta)
                           if cfg.keypoint_min_cutoff_hz > 0 else None)
@@ -79,8 +81,8 @@ class ClipTracker:
         self.smoother: WindowSmoother[ClipFrame] = WindowSmoother(cfg.smooth_sigma, _values, _smoothed)
         self.detector = ThreadPoolExecutor(max_workers=1, thread_name_prefix="garmentkit-detect")
         self.detected: deque[tuple[int, int, np.ndarray, Future]] = deque()
-        parallel = refine and cfg.warm_start == "none" and cfg.fit_processes > 1
-        self.workers = FitWorkers(retargeter, cfg.fit_processes) if parallel else None
+        self.processes = processes if refine and cfg.warm_start == "none" else 1
+        self.workers = FitWorkers(retargeter, self.processes) if self.processes > 1 else None
         #: frames whose fit is under way: (frame, clip frame, rgb, detection or why skipped, its seconds,
         #: the fit or its future, whether it started from the previous frame's)
         self.fitting: deque[tuple[int, int, np.ndarray, DetectionResult | str, float, Retargeted | Future | None, bool]] = deque()
@@ -106,7 +108,7 @@ class ClipTracker:
         ready = []
         while len(self.detected) > 1:  # one detection stays in flight while the frames before it are fitted
             self._start_fit()
-            while len(self.fitting) > (self.cfg.fit_processes if self.workers is not None else 0):
+            while len(self.fitting) > (self.processes if self.workers is not None else 0):
                 ready += self._finish_fit()
         return ready
 

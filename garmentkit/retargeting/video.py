@@ -293,7 +293,8 @@ def _run_frames(retargeter: Retargeter, clip: Clip, cfg: VideoConfig, options: V
                 on_frame(track.records[-1])
 
     try:
-        with ClipTracker(retargeter, cfg, clip.fps / cfg.every, options.refine, options.person, options.box) as tracker:
+        with ClipTracker(retargeter, cfg, clip.fps / cfg.every, options.refine, options.person, options.box,
+                         processes=cfg.fit_processes) as tracker:
             for frame, (clip_frame, rgb) in enumerate(clip.frames(cfg.every, cfg.max_frames)):
                 write(tracker.push(frame, clip_frame, rgb))
             write(tracker.finish())
