@@ -1,9 +1,11 @@
-"""What every pool of spawned worker processes needs (shards, batch photos, video frames): their
-thread pools sized to their share of the cores, and an end when the parent process is gone."""
+"""What pools of spawned worker processes need (shards, batch photos, video frames): their thread
+pools sized to their share of the cores, and an end with the parent process."""
 
 import multiprocessing
 import multiprocessing.connection
 import os
+import signal
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -31,8 +33,13 @@ def children_threads(threads: int) -> Iterator[None]:
                 os.environ[name] = value
 
 
-def exit_with_parent() -> None:
-    """(On a daemon thread of a worker.) End this worker process as soon as its parent is gone
-    (killed: no worker is left behind to write beside a rerun's)."""
+def _exit_with_parent() -> None:
     multiprocessing.connection.wait([multiprocessing.parent_process().sentinel])
     os._exit(1)
+
+
+def end_with_parent() -> None:
+    """(In a worker's initializer.) Ctrl-C ends this worker at once (the parent handles it), and so
+    does its parent's end (killed: no worker is left behind to write beside a rerun's)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    threading.Thread(target=_exit_with_parent, daemon=True).start()

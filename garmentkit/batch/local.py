@@ -2,15 +2,13 @@
 models once and taking its share of the cores as threads (N workers never oversubscribe them)."""
 
 import multiprocessing
-import signal
-import threading
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import replace
 
 from garmentkit.batch.inputs import Job
 from garmentkit.batch.worker import Settings, Worker
-from garmentkit.worker_processes import children_threads, cores, exit_with_parent
+from garmentkit.worker_processes import children_threads, cores, end_with_parent
 
 
 #: The worker of this process (in a worker process: set by the pool's initializer).
@@ -19,8 +17,7 @@ _process_worker: Worker | None = None
 
 def _start_worker(settings: Settings) -> None:
     global _process_worker
-    signal.signal(signal.SIGINT, signal.SIG_DFL)  # Ctrl-C ends the workers at once; the batch's process writes the summary
-    threading.Thread(target=exit_with_parent, daemon=True).start()  # an export cut short leaves only a hidden staging folder
+    end_with_parent()  # the batch's process writes the summary; an export cut short leaves only a hidden staging folder
     _process_worker = Worker(settings)
 
 

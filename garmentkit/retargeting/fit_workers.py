@@ -9,8 +9,6 @@ detection, here both cores fit.
 """
 
 import multiprocessing
-import signal
-import threading
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import replace
 
@@ -18,7 +16,7 @@ import numpy as np
 
 from garmentkit.frontend.detect import DetectionResult
 from garmentkit.retargeting.retargeter import Retargeted, Retargeter
-from garmentkit.worker_processes import children_threads, exit_with_parent
+from garmentkit.worker_processes import children_threads, end_with_parent
 
 #: The retargeter of this process (in a worker: set by the pool's initializer).
 _worker: Retargeter | None = None
@@ -26,8 +24,7 @@ _worker: Retargeter | None = None
 
 def _start(cfg, bundle, checkpoint, body) -> None:
     global _worker
-    signal.signal(signal.SIGINT, signal.SIG_DFL)  # Ctrl-C ends the workers at once
-    threading.Thread(target=exit_with_parent, daemon=True).start()
+    end_with_parent()
     _worker = Retargeter(cfg, bundle, None, checkpoint, body)
 
 

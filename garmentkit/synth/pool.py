@@ -12,6 +12,7 @@ from garmentkit.synth.sample import SampleGenerator
 from garmentkit.synth.shard_making import make_and_write
 from garmentkit.worker_processes import children_threads
 
+
 class ShardWorker:
     """What a worker process keeps between shards: the config, the garment's folder, the body
     model's factory and the sample generator, built on the first shard (so a failure reaches the
