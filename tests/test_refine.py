@@ -120,7 +120,10 @@ def test_the_bolder_refit_goes_on_with_the_camera_phase_of_the_lower_objective(s
     batch = as_batch({**arrays, "outside": outside_distance(detection)})
     single = refiner(retargeter, restart_outside_share=1.0).run(batch)
     bold = refiner(retargeter, restart_outside_share=0.0, restart_contact_below_pct=100.0)
+    calls = []
+    bold.first_phases = lambda *args, **kwargs: calls.append(args[2]) or type(bold).first_phases(bold, *args, **kwargs)
     restarted = bold.run(batch)
+    del bold.first_phases
     fit, cfg = bold.photo_fit(batch), bold.cfg
     objectives = [bold._final_objective(bold.first_phases(bold.fresh_heads(), fit, lr, caps)[0], fit)
                   for lr, caps in ((cfg.lr_camera, cfg.iterations), (cfg.lr_camera * cfg.restart_camera_lr_scale, [2 * cfg.iterations[0], cfg.iterations[1]]))]
@@ -128,7 +131,7 @@ def test_the_bolder_refit_goes_on_with_the_camera_phase_of_the_lower_objective(s
     assert restarted.refit == ("bolder" if objectives[1] < objectives[0] else "kept")
     if restarted.refit == "kept":
         assert torch.equal(restarted.delta, single.delta) and torch.equal(restarted.camera, single.camera)
-    assert restarted.seconds > single.seconds  # it ran phases 1 and 2 twice
+    assert calls == [cfg.lr_camera, cfg.lr_camera * cfg.restart_camera_lr_scale]  # phases 1 and 2 ran twice, the second time bolder
 
 
 def test_a_fit_that_missed_its_contacts_is_not_refit(setup):
