@@ -13,8 +13,6 @@ from dataclasses import dataclass
 
 import torch
 
-#: Canonical -> camera axes (rows: camera x, y, depth).
-CANONICAL_TO_CAMERA = torch.tensor([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
 #: Layout of a camera vector: (yaw, pitch, roll, tx, ty, scale).
 CAMERA_DIM = 6
 
@@ -35,23 +33,16 @@ class Camera:
         return cls(euler=vector[:, :3], translation=vector[:, 3:5], scale=vector[:, 5])
 
 
-def _axis_rotation(angle: torch.Tensor, axis: int) -> torch.Tensor:
-    c, s = torch.cos(angle), torch.sin(angle)
-    one, zero = torch.ones_like(angle), torch.zeros_like(angle)
-    if axis == 0:
-        rows = [[one, zero, zero], [zero, c, -s], [zero, s, c]]
-    elif axis == 1:
-        rows = [[c, zero, s], [zero, one, zero], [-s, zero, c]]
-    else:
-        rows = [[c, -s, zero], [s, c, zero], [zero, zero, one]]
-    return torch.stack([torch.stack(r, dim=-1) for r in rows], dim=-2)
-
-
 def rotation_matrix(euler: torch.Tensor) -> torch.Tensor:
-    """(B, 3, 3) canonical-to-camera rotation ``B @ Ry(roll) @ Rx(pitch) @ Rz(yaw)``."""
-    yaw, pitch, roll = euler.unbind(dim=-1)
-    rotation = _axis_rotation(roll, 1) @ _axis_rotation(pitch, 0) @ _axis_rotation(yaw, 2)
-    return CANONICAL_TO_CAMERA.to(euler) @ rotation
+    """(B, 3, 3) canonical-to-camera rotation ``B @ Ry(roll) @ Rx(pitch) @ Rz(yaw)``, multiplied out
+    (a few dozen small operations instead of three stacked axis rotations: refinement builds it
+    several times a step)."""
+    (cy, cp, cr), (sy, sp, sr) = euler.cos().unbind(dim=-1), euler.sin().unbind(dim=-1)
+    sp_sy, sp_cy = sp * sy, sp * cy
+    rows = [cr * cy + sr * sp_sy, sr * sp_cy - cr * sy, sr * cp,  # camera x: Ry's first row of Rx @ Rz
+            sr * cy - cr * sp_sy, -(sr * sy + cr * sp_cy), -cr * cp,  # camera y (down): minus its third row
+            cp * sy, cp * cy, -sp]  # depth: Rx @ Rz's second row
+    return torch.stack(rows, dim=-1).unflatten(-1, (3, 3))
 
 
 def to_camera(points: torch.Tensor, camera: Camera) -> torch.Tensor:

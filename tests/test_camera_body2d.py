@@ -33,6 +33,22 @@ def test_rotation_is_orthonormal_and_pixels_round_trip():
     assert torch.allclose(to_pixels(from_pixels(xy, 256), 256), xy)
 
 
+def _axis_rotation(angle: float, axis: int) -> torch.Tensor:
+    c, s = math.cos(angle), math.sin(angle)
+    return torch.tensor({0: [[1, 0, 0], [0, c, -s], [0, s, c]], 1: [[c, 0, s], [0, 1, 0], [-s, 0, c]],
+                         2: [[c, -s, 0], [s, c, 0], [0, 0, 1]]}[axis], dtype=torch.float64)
+
+
+def test_rotation_is_the_product_of_the_axis_rotations_the_module_names():
+    """``B @ Ry(roll) @ Rx(pitch) @ Rz(yaw)``, B: canonical x -> camera x, -z -> camera y (down), y -> depth."""
+    canonical_to_camera = torch.tensor([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]], dtype=torch.float64)
+    eulers = torch.tensor([[0.3, -0.2, 0.1], [2.5, 1.2, -0.7], [-1.9, -0.4, 3.0], [0.0, 0.0, 0.0]], dtype=torch.float64)
+    for euler, rotation in zip(eulers, rotation_matrix(eulers)):
+        yaw, pitch, roll = euler.tolist()
+        expected = canonical_to_camera @ _axis_rotation(roll, 1) @ _axis_rotation(pitch, 0) @ _axis_rotation(yaw, 2)
+        assert torch.allclose(rotation, expected, atol=1e-12), (euler, rotation, expected)
+
+
 def test_camera_vector_round_trip():
     cam = _camera(0.1, 0.2, 0.3, 0.4, 0.5, 0.6)
     again = Camera.from_vector(cam.as_vector())

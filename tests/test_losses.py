@@ -217,6 +217,24 @@ def test_silhouette_loss_ignores_outliers_and_masked_points():
     assert padded["loss"].item() == pytest.approx(0.05, rel=1e-4) and padded["count"].item() == 24
 
 
+def test_silhouette_loss_pairs_each_point_with_its_nearest_valid_point():
+    """Against a brute-force reference: random sets of two photos with invalid points (padding, a photo
+    without any valid target) give the mean distance over the pairs within the threshold."""
+    generator = torch.Generator().manual_seed(0)
+    garment, target = torch.rand(2, 300, 2, generator=generator) * 2 - 1, torch.rand(2, 80, 2, generator=generator) * 2 - 1
+    garment_valid, target_valid = torch.rand(2, 300, generator=generator) < 0.7, torch.rand(2, 80, generator=generator) < 0.6
+    target_valid[1] = False
+    threshold, total, count = 0.3, 0.0, 0
+    for row in range(2):
+        a, b = garment[row][garment_valid[row]], target[row][target_valid[row]]
+        if len(b):
+            pairwise = torch.cdist(a.double(), b.double())
+            for nearest in (pairwise.min(dim=1).values, pairwise.min(dim=0).values):
+                total, count = total + float(nearest[nearest <= threshold].sum()), count + int((nearest <= threshold).sum())
+    terms = silhouette_loss(garment, garment_valid, target, target_valid, threshold=threshold)
+    assert terms["count"].item() == count and terms["loss"].item() == pytest.approx(total / count, rel=1e-5)
+
+
 def test_silhouette_gradient_pulls_the_garment_onto_the_boundary():
     target = ring(12)[None]
     shift = torch.tensor([0.03, -0.04])

@@ -153,14 +153,17 @@ def _nearest_pairs(a: torch.Tensor, a_valid: torch.Tensor, b: torch.Tensor, b_va
     from each point of b to its nearest valid point of a, both from one distance matrix (+inf where
     the other set of a row has no valid point); the gradient flows through the chosen pairs."""
     with torch.no_grad():  # invalid points moved far away (opposite sides), not masked in the matrix: 3x faster
-        pairwise = torch.cdist(torch.where(a_valid[..., None], a, _FAR), torch.where(b_valid[..., None], b, -_FAR))
+        near, far = torch.where(a_valid[..., None], a, _FAR), torch.where(b_valid[..., None], b, -_FAR)
+        # squared distances |a|^2 + |b|^2 - 2 a.b in one batched product (the order cdist's square roots keep, 3x faster)
+        squared = torch.baddbmm(near.square().sum(dim=-1, keepdim=True) + far.square().sum(dim=-1)[:, None], near,
+                                far.transpose(1, 2), alpha=-2.0)
     distances = []
     for points, others, others_valid, dim in ((a, b, b_valid, 2), (b, a, a_valid, 1)):
         if others.shape[1] == 0:
             distances.append(points.new_full(points.shape[:2], float("inf")))
             continue
         with torch.no_grad():
-            index = pairwise.argmin(dim=dim)
+            index = squared.min(dim=dim).indices  # min's indices: faster than argmin on CPU
         distance = _distance(points, torch.gather(others, 1, index[..., None].expand(-1, -1, 2)))
         distances.append(torch.where(others_valid.any(dim=1)[:, None], distance, torch.full_like(distance, float("inf"))))
     return distances[0], distances[1]
