@@ -225,13 +225,15 @@ def test_silhouette_loss_pairs_each_point_with_its_nearest_valid_point():
     garment_valid, target_valid = torch.rand(2, 300, generator=generator) < 0.7, torch.rand(2, 80, generator=generator) < 0.6
     target_valid[1] = False
     threshold, total, count = 0.3, 0.0, 0
+    terms = silhouette_loss(garment, garment_valid, target, target_valid, threshold=threshold)
     for row in range(2):
         a, b = garment[row][garment_valid[row]], target[row][target_valid[row]]
         if len(b):
             pairwise = torch.cdist(a.double(), b.double())
             for nearest in (pairwise.min(dim=1).values, pairwise.min(dim=0).values):
                 total, count = total + float(nearest[nearest <= threshold].sum()), count + int((nearest <= threshold).sum())
-    terms = silhouette_loss(garment, garment_valid, target, target_valid, threshold=threshold)
+            # every target point's distance, none dropped: the refinement's clothing coverage
+            assert torch.allclose(terms["target_distances"][row][target_valid[row]].double(), pairwise.min(dim=0).values, atol=1e-5)
     assert terms["count"].item() == count and terms["loss"].item() == pytest.approx(total / count, rel=1e-5)
 
 

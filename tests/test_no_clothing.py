@@ -72,7 +72,7 @@ def test_a_photo_without_clothing_gets_no_silhouette_term():
     silhouette = losses.silhouette(delta, camera, without)
     assert int(silhouette["count"]) == 0 and float(silhouette["loss"]) == 0.0
     assert not without.any_clothing and targets.any_clothing
-    phase = PhaseWeights(1.0, 2.0, 0.5)
+    phase = PhaseWeights(1.0, 2.0, 0.5, clothing=3.0, coverage=4.0)
     fit = lambda t: PhotoFit(torch.zeros(1, 4), t, torch.ones(1, 1), torch.ones(1), None)
     assert Refiner._weights(phase, fit(without)) == PhaseWeights(1.0, 0.0, 0.5)
     assert Refiner._weights(phase, fit(targets)) == phase

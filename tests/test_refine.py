@@ -17,6 +17,7 @@ from garmentkit.config import load_config
 from garmentkit.errors import ConfigError
 from garmentkit.frontend.image_io import load_image
 from garmentkit.garment.cutting import undirected_edges
+from garmentkit.model.losses import boundary_points
 from garmentkit.photo import as_batch, clothing_arrays, outside_clothing_distance, outside_distance, person_arrays, photo_arrays
 from garmentkit.retargeting.hem import HemLength
 from garmentkit.retargeting.offsets import FreeOffsets
@@ -41,10 +42,15 @@ def refiner(retargeter: Retargeter, **changes) -> Refiner:
     return Refiner(retargeter.model, retargeter.bundle, retargeter.loss_cfg, replace(retargeter.refine_cfg, **changes))
 
 
+def garment_pixels(retargeter: Retargeter, delta: torch.Tensor, camera: torch.Tensor, size: int) -> torch.Tensor:
+    """(M, 2) the garment ``template + delta`` (M, 3) seen by ``camera`` (6,), in a ``size`` crop's pixels."""
+    uv = project(torch.from_numpy(retargeter.template)[None] + delta[None], Camera.from_vector(camera[None]))
+    return to_pixels(uv[0], size)
+
+
 def share_outside(retargeter: Retargeter, delta: torch.Tensor, camera: torch.Tensor, person: np.ndarray) -> float:
     """Share of the garment's projected vertices that land outside ``person`` (crop mask)."""
-    uv = project(torch.from_numpy(retargeter.template)[None] + delta[None], Camera.from_vector(camera[None]))
-    pixels = to_pixels(uv[0], person.shape[0]).numpy().astype(int).clip(0, person.shape[0] - 1)
+    pixels = garment_pixels(retargeter, delta, camera, person.shape[0]).numpy().astype(int).clip(0, person.shape[0] - 1)
     return float((~person[pixels[:, 1], pixels[:, 0]]).mean())
 
 
@@ -99,8 +105,7 @@ def test_containment_pulls_a_garment_that_sticks_out_back_into_the_person(setup)
     size = detection.body2d.size
     with torch.no_grad():
         out = retargeter.model(as_batch(arrays)["inputs"])
-    uv = project(torch.from_numpy(retargeter.template)[None] + out.delta, Camera.from_vector(out.camera))
-    hull = cv2.convexHull(to_pixels(uv[0], size).numpy().astype(np.int32))
+    hull = cv2.convexHull(garment_pixels(retargeter, out.delta[0], out.camera[0], size).numpy().astype(np.int32))
     silhouette = cv2.fillConvexPoly(np.zeros((size, size), np.uint8), hull, 1)
     person = cv2.erode(silhouette, np.ones((9, 9), np.uint8)).astype(bool)  # 4 px in from the garment's outline
     narrow = replace(detection, body2d=replace(detection.body2d, person_mask=person))
@@ -188,8 +193,7 @@ def test_a_clothing_mask_that_ends_above_the_garment_shortens_it(setup):
     size = detection.body2d.size
     with torch.no_grad():
         out = retargeter.model(as_batch(arrays)["inputs"])
-    uv = project(torch.from_numpy(retargeter.template)[None] + out.delta, Camera.from_vector(out.camera))
-    pixels = to_pixels(uv[0], size).numpy()
+    pixels = garment_pixels(retargeter, out.delta[0], out.camera[0], size).numpy()
     hull = cv2.convexHull(pixels.astype(np.int32))
     clothing = cv2.fillConvexPoly(np.zeros((size, size), np.uint8), hull, 1).astype(bool)
     top, bottom = pixels[:, 1].min(), pixels[:, 1].max()
@@ -205,8 +209,75 @@ def test_a_clothing_mask_that_ends_above_the_garment_shortens_it(setup):
     shaped = refiner(retargeter).run(batch)
 
     def below_cut(result) -> float:
-        uv = project(torch.from_numpy(retargeter.template)[None] + result.delta[None], Camera.from_vector(result.camera[None]))
-        return float((to_pixels(uv[0], size)[:, 1] > cut).float().mean())
+        return float((garment_pixels(retargeter, result.delta, result.camera, size)[:, 1] > cut).float().mean())
 
     assert below_cut(shaped) < below_cut(plain) - 0.05, (below_cut(plain), below_cut(shaped))
     assert float(shaped.heads.hem.factor.detach()) < 0.95
+
+
+def test_phase_3_ramps_its_learning_rates_up_so_its_first_steps_do_not_throw_the_fit_away(setup, monkeypatch):
+    """Adam's first step moves every free offset by its whole learning rate: without the warm-up the
+    phase-3 objective jumps above its start; with it (the default, ``refine.phase3_warmup``) the
+    steps' scales rise linearly to 1 and the objective's peak stays lower."""
+    import garmentkit.retargeting.refine as refine
+
+    retargeter, detection, arrays = setup
+    batch = as_batch({**arrays, "outside": outside_distance(detection), "outside_clothing": outside_clothing_distance(detection)})
+    scales, objectives = [], []
+
+    class Recorded(refine.Adam):
+        def step(self, scale: float = 1.0) -> None:
+            if len(self.groups) > 1:  # phase 3: camera, deformation, hem, offsets
+                scales.append(scale)
+            super().step(scale)
+
+    def objective(self, heads, fit, weights):
+        value = Refiner._objective(self, heads, fit, weights)
+        if weights is self.phase_weights[2] and torch.is_grad_enabled():
+            objectives.append(float(value.detach()))
+        return value
+
+    monkeypatch.setattr(refine, "Adam", Recorded)
+    peaks = {}
+    for warmup in (0, 4):
+        scales.clear(), objectives.clear()
+        chosen = refiner(retargeter, phase3_warmup=warmup, iterations=[10, 10, 12], tolerance=0.0)
+        monkeypatch.setattr(chosen, "_objective", objective.__get__(chosen))
+        chosen.run(batch)
+        assert scales[:6] == ([1.0] * 6 if warmup == 0 else [0.25, 0.5, 0.75, 1.0, 1.0, 1.0]), scales
+        peaks[warmup] = max(objectives) / objectives[0]
+    assert peaks[4] < peaks[0], peaks
+
+
+def test_a_clothing_mask_that_reaches_below_the_garment_lengthens_it(setup):
+    """The clothing mask is the garment's own feed-forward silhouette with its lower half stretched
+    down (a longer dress than the template): without the clothing coverage the hem stays where it
+    was; with it the garment reaches a good part of the way down."""
+    retargeter, detection, arrays = setup
+    size = detection.body2d.size
+    with torch.no_grad():
+        out = retargeter.model(as_batch(arrays)["inputs"])
+    pixels = garment_pixels(retargeter, out.delta[0], out.camera[0], size).numpy()
+    top, bottom = pixels[:, 1].min(), pixels[:, 1].max()
+    stretch = 0.15 * (bottom - top)
+    longer = pixels.copy()
+    low = longer[:, 1] > top + 0.5 * (bottom - top)
+    longer[low, 1] += stretch * (longer[low, 1] - longer[low, 1].min()) / np.ptp(longer[low, 1])
+    clothing = cv2.fillConvexPoly(np.zeros((size, size), np.uint8), cv2.convexHull(longer.astype(np.int32)), 1).astype(bool)
+    long = replace(detection, found_clothing=replace(detection.clothing, crop=clothing))
+    # distances and boundary over the whole crop: the astronaut's photo ends above the garment's hem,
+    # and past the photo's edge nothing counts as seen (``photo.in_photo``)
+    def beyond(mask: np.ndarray) -> np.ndarray:
+        return (cv2.distanceTransform((~mask).astype(np.uint8), cv2.DIST_L2, 3) * (2.0 / size)).astype(np.float32)
+
+    arrays = {**photo_arrays(long, retargeter.resolution), "outside": beyond(clothing | detection.body2d.person_mask),
+              "outside_clothing": beyond(clothing)}
+    arrays["boundary"], arrays["boundary_valid"] = boundary_points(clothing, len(arrays["boundary"]))
+    batch = as_batch(arrays)
+
+    def hem_height(result) -> float:
+        return float(torch.quantile(garment_pixels(retargeter, result.delta, result.camera, size)[:, 1], 0.98))
+
+    plain = hem_height(refiner(retargeter, clothing_coverage_weight=0.0).run(batch))
+    covered = hem_height(refiner(retargeter).run(batch))
+    assert covered > plain + 0.2 * stretch, (plain, covered, bottom + stretch)

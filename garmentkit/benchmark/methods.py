@@ -34,8 +34,9 @@ REFINED = "+refine"
 #: results of the old code are not reused (2: the photo's edge is no silhouette for L_d and the fit;
 #: 3: refinement's Adam steps fused, numerically a little different; 4: the clothing mask recut by
 #: GrabCut, refinement's phase 3 with the clothing containment, hem length and free offsets;
-#: 5: the body fit's Adam fused, its cosine schedule in closed form).
-METHODS_VERSION = 5
+#: 5: the body fit's Adam fused, its cosine schedule in closed form; 6: refinement's phase 3 warms
+#: its learning rates up, L_d's nearest pairs from squared distances).
+METHODS_VERSION = 6
 BODY_FIT_ROWS = ("bodyfit", "bodyfit+clothing")
 UNIVERSAL = "universal"
 #: The truth's row (``SyntheticSource.oracle``): how much error is left when the body and camera are exact.

@@ -179,18 +179,22 @@ def silhouette_loss(garment_uv: torch.Tensor, vertex_mask: torch.Tensor, target_
     points (``boundary_points``) with target_valid (B, P) bool; all in normalised crop units. Each
     point of either set is paired with its nearest point of the other; pairs farther apart than
     ``threshold`` are dropped. Returns ``loss`` (mean Euclidean distance over the kept pairs of both
-    directions) and ``count`` (kept pairs).
+    directions), ``count`` (kept pairs) and ``target_distances`` (B, P): each target point's distance
+    to its nearest silhouette point, none dropped (+inf in a row without silhouette points), which
+    the refinement's clothing coverage pulls the garment out with.
     """
     template, template_valid = _compact(garment_uv, vertex_mask.bool())
     target_valid = target_valid.bool()
     distances, kept = [], []
-    for distance, valid in zip(_nearest_pairs(template, template_valid, target_points, target_valid), (template_valid, target_valid)):
+    pairs = _nearest_pairs(template, template_valid, target_points, target_valid)
+    target_distances = pairs[1]
+    for distance, valid in zip(pairs, (template_valid, target_valid)):
         keep = valid & (distance <= threshold)
         distances.append(torch.where(keep, distance, torch.zeros_like(distance)))
         kept.append(keep)
     count = sum(k.sum() for k in kept)
     loss = sum(d.sum() for d in distances) / count.clamp(min=1)
-    return {"loss": loss, "count": count}
+    return {"loss": loss, "count": count, "target_distances": target_distances}
 
 
 def boundary_points(mask: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:

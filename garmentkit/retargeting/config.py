@@ -25,7 +25,10 @@ class RefineConfig:
 
     Phase 3 also fits the garment's own shape to the photo's clothing: ``clothing_containment_weights``
     (phases 1, 2, 3) pull garment vertices seen outside the clothing mask (holes filled: an arm in front
-    hides the garment, it does not end it) towards it; ``fit_hem`` fits one factor in ``hem_range`` on
+    hides the garment, it does not end it) towards it; ``clothing_coverage_weight`` is its mirror: each
+    clothing boundary point farther than ``clothing_coverage_margin`` from the garment's silhouette
+    pulls the nearest silhouette point out (L_d drops such pairs as outliers, so a maxi dress's hem
+    at the ankles pulled nothing on a garment that ended at the knees); ``fit_hem`` fits one factor in ``hem_range`` on
     the garment's length below the waist (``retargeting.hem``: a tucked-in or cropped top, which no
     basis deformation can make); ``fit_offsets`` fits smooth free per-vertex offsets
     (``retargeting.offsets``; ``offset_smoothness_weight`` keeps neighbours together,
@@ -40,6 +43,11 @@ class RefineConfig:
     twice its cap) and the pair with the lower objective (phase 3's) goes on to phase 3. A fit that missed
     its contacts is not refit: there the detection is the doubt, and the bolder refit chased it (it made
     failed detections worse on the development sets). ``restart_outside_share=1`` turns it off.
+
+    Phase 3's learning rates ramp up over its first ``phase3_warmup`` steps: Adam's first step moves
+    every parameter by its whole learning rate whatever its gradient, so every free offset jumped by
+    ``lr_offsets_m`` at once; the objective tripled on the median annotated photo (300-800x on dresses)
+    and three dress fits ended phase 3 worse than they began it (kept at its start, phase 3 lost).
 
     ``containment_weights`` and the refit's thresholds were picked on the development sets (the
     synthetic benchmark set of seed 8,000,000, a crouching one of seed 8,100,000 and the unlabelled
@@ -59,6 +67,8 @@ class RefineConfig:
     containment_weights: list[float] = values_field(5.0, 20.0, 20.0)  # phases 1, 2, 3
     clothing_containment_weights: list[float] = values_field(0.0, 0.0, 20.0)  # phases 1, 2, 3
     clothing_containment_margin: float = 0.02  # ...for vertices farther than this outside the clothing mask (crop units)
+    clothing_coverage_weight: float = 5.0  # phase 3: clothing boundary points far from the garment's silhouette pull it out...
+    clothing_coverage_margin: float = 0.03  # ...by their distance beyond this (crop units)
     fit_hem: bool = True  # phase 3 also fits the garment's length below the waist (retargeting.hem)
     lr_hem: float = 0.3  # Adam on the hem length's logit
     hem_range: list[float] = values_field(0.3, 1.15)  # shortest, longest factor of the length below the waist
@@ -70,6 +80,7 @@ class RefineConfig:
     restart_outside_share: float = 0.05  # refit with a bolder camera phase when more than this share is outside...
     restart_contact_below_pct: float = 1.0  # ...and the fit's L_c is below this (% of the crop)
     restart_camera_lr_scale: float = 2.5  # that refit's camera learning rate (and twice its camera-phase cap)
+    phase3_warmup: int = 10  # phase 3's learning rates ramp up linearly over this many steps (see the docstring)
     tolerance: float = 1e-3
     patience: int = 5
     time_budget_s: float = 3.0  # a cap for slow machines (the slowest annotated photo: 1.9 s with detection, 2-core CPU)
@@ -90,11 +101,14 @@ class RefineConfig:
             require(len(getattr(self, name)) == 3 and all(w >= 0 for w in getattr(self, name)),
                     f"refine.{name}", "must be three weights >= 0 (phases 1, 2, 3)")
         require(0 <= self.clothing_containment_margin <= 1, "refine.clothing_containment_margin", "must be in [0, 1] normalised crop units")
+        require(self.clothing_coverage_weight >= 0, "refine.clothing_coverage_weight", "must be >= 0")
+        require(0 <= self.clothing_coverage_margin <= 1, "refine.clothing_coverage_margin", "must be in [0, 1] normalised crop units")
         for name in ("phase3_contact_weight", "silhouette_weight", "rigidity_weight", "scale_prior_weight", "hem_prior_weight",
                      "offset_smoothness_weight", "offset_size_weight"):
             require(getattr(self, name) >= 0, f"refine.{name}", "must be >= 0")
         require(0 <= self.tolerance < 1, "refine.tolerance", "must be in [0, 1)")
         require(self.patience >= 1, "refine.patience", "must be at least 1")
+        require(0 <= self.phase3_warmup <= 10_000, "refine.phase3_warmup", "must be 0..10000 steps (0: the whole learning rate at once)")
         require(0 <= self.restart_outside_share <= 1, "refine.restart_outside_share", "must be a share in [0, 1] (1: never refit)")
         require(self.restart_contact_below_pct > 0, "refine.restart_contact_below_pct", "must be positive (% of the crop)")
         require(1 <= self.restart_camera_lr_scale <= 100, "refine.restart_camera_lr_scale", "must be in 1..100")

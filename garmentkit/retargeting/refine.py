@@ -127,14 +127,15 @@ class PhotoFit:
 @dataclass(frozen=True)
 class PhaseWeights:
     """The weights of one phase's objective: L_c, L_d, the containment in the person mask and in the
-    clothing mask. A photo without clothing (``PhotoTargets.has_clothing`` false) fits with
-    ``silhouette`` and ``clothing`` 0 in every phase: L_c, the person-mask containment and the
-    plausibility terms alone (``Refiner._weights``)."""
+    clothing mask, the clothing coverage. A photo without clothing (``PhotoTargets.has_clothing``
+    false) fits with ``silhouette``, ``clothing`` and ``coverage`` 0 in every phase: L_c, the
+    person-mask containment and the plausibility terms alone (``Refiner._weights``)."""
 
     contact: float
     silhouette: float
     containment: float
     clothing: float = 0.0
+    coverage: float = 0.0
 
 
 @contextmanager
@@ -163,7 +164,8 @@ class Refiner:
         self.offsets = FreeOffsets(len(bundle.vertices), edges, edge_length) if cfg.fit_offsets else None
         person, clothing = cfg.containment_weights, cfg.clothing_containment_weights
         self.phase_weights = [PhaseWeights(1.0, 0.0, person[0], clothing[0]), PhaseWeights(1.0, 0.0, person[1], clothing[1]),
-                              PhaseWeights(cfg.phase3_contact_weight, cfg.silhouette_weight, person[2], clothing[2])]
+                              PhaseWeights(cfg.phase3_contact_weight, cfg.silhouette_weight, person[2], clothing[2],
+                                           cfg.clothing_coverage_weight)]
 
     def fresh_heads(self) -> Heads:
         """The model's own heads with the hem length and free offsets at their start (refinement fits a copy)."""
@@ -240,7 +242,7 @@ class Refiner:
         scale_c, scale_d = cfg.phase3_lr_scale
         shape = [(module, lr) for module, lr in ((heads.hem, cfg.lr_hem), (heads.offsets, cfg.lr_offsets_m)) if module is not None]
         groups = [(heads.camera, cfg.lr_camera * scale_c), (heads.deformation, cfg.lr_deformation * scale_d), *shape]
-        return heads, [*iterations, self._phase(heads, fit, groups, self.phase_weights[2], caps[2], deadline)], outcome
+        return heads, [*iterations, self._phase(heads, fit, groups, self.phase_weights[2], caps[2], deadline, cfg.phase3_warmup)], outcome
 
     def first_phases(self, start: Heads, fit: PhotoFit, lr_camera: float, caps: list[int],
                      deadline: float = float("inf")) -> tuple[Heads, list[int]]:
@@ -270,10 +272,10 @@ class Refiner:
     @staticmethod
     def _weights(weights: PhaseWeights, fit: PhotoFit) -> PhaseWeights:
         """The phase's weights for this photo: no L_d where the front end found no clothing."""
-        return weights if fit.targets.any_clothing else replace(weights, silhouette=0.0, clothing=0.0)
+        return weights if fit.targets.any_clothing else replace(weights, silhouette=0.0, clothing=0.0, coverage=0.0)
 
     def _objective(self, heads: Heads, fit: PhotoFit, weights: PhaseWeights) -> torch.Tensor:
-        if weights.silhouette or weights.clothing:
+        if weights.silhouette or weights.clothing or weights.coverage:
             fit.complete()
         weights = self._weights(weights, fit)
         cloth, delta, camera = heads.outputs(fit.features)
@@ -286,8 +288,11 @@ class Refiner:
             loss = loss + weights.clothing * (clothing - self.cfg.clothing_containment_margin).clamp(min=0.0).mean()
         if self.cfg.scale_prior_weight:
             loss = loss + self.cfg.scale_prior_weight * (camera[:, 5] / fit.reference_scale).log().square().mean()
-        if weights.silhouette:
-            loss = loss + weights.silhouette * self.losses.silhouette(delta, camera, fit.targets, uv)["loss"]
+        if weights.silhouette or weights.coverage:
+            silhouette = self.losses.silhouette(delta, camera, fit.targets, uv)
+            loss = loss + weights.silhouette * silhouette["loss"]
+            if weights.coverage:
+                loss = loss + weights.coverage * self._uncovered(silhouette["target_distances"], fit.targets.silhouette_valid())
         if self.cfg.rigidity_weight:  # on the cloth's ΔM: a shorter hem is no stretched cloth
             change = self._lengths(self.losses.template + cloth) / fit.reference_lengths - 1
             loss = loss + self.cfg.rigidity_weight * change.square().mean()
@@ -297,10 +302,18 @@ class Refiner:
             loss = loss + self.cfg.offset_smoothness_weight * heads.offsets.roughness() + self.cfg.offset_size_weight * heads.offsets.size()
         return loss
 
+    def _uncovered(self, distances: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
+        """The clothing coverage: the clothing boundary points' mean distance (1, P) to the garment's
+        silhouette beyond ``clothing_coverage_margin`` (``valid``: the points L_d counts)."""
+        counted = valid & distances.isfinite()
+        beyond = torch.where(counted, distances - self.cfg.clothing_coverage_margin, torch.zeros_like(distances)).clamp(min=0.0)
+        return beyond.sum() / counted.sum().clamp(min=1)
+
     def _phase(self, heads: Heads, fit: PhotoFit, groups: list[tuple[nn.Module, float]], weights: PhaseWeights,
-               cap: int, deadline: float) -> int:
+               cap: int, deadline: float, warmup: int = 0) -> int:
         """Run one phase; the heads keep their best state. Returns the iterations made. The head the
-        phase does not update is frozen, so backward skips its weights."""
+        phase does not update is frozen, so backward skips its weights. ``warmup``: the learning
+        rates ramp up linearly over that many steps."""
         modules = [module for module, _ in groups]
         for module in (heads.deformation, heads.camera, heads.hem, heads.offsets):
             if module is not None:
@@ -324,7 +337,7 @@ class Refiner:
                     break
             optimizer.zero_grad()
             loss.backward()
-            optimizer.step()
+            optimizer.step(min(1.0, (step + 1) / warmup) if warmup else 1.0)
         else:
             step = cap
         final = float(self._objective(heads, fit, weights).detach())
