@@ -35,8 +35,9 @@ REFINED = "+refine"
 #: 3: refinement's Adam steps fused, numerically a little different; 4: the clothing mask recut by
 #: GrabCut, refinement's phase 3 with the clothing containment, hem length and free offsets;
 #: 5: the body fit's Adam fused, its cosine schedule in closed form; 6: refinement's phase 3 warms
-#: its learning rates up, L_d's nearest pairs from squared distances).
-METHODS_VERSION = 6
+#: its learning rates up, L_d's nearest pairs from squared distances; 7: GrabCut sees the person
+#: alone, in Lab, and keeps the parts attached to the torso; the clothing containment 40 / 0.01).
+METHODS_VERSION = 7
 BODY_FIT_ROWS = ("bodyfit", "bodyfit+clothing")
 UNIVERSAL = "universal"
 #: The truth's row (``SyntheticSource.oracle``): how much error is left when the body and camera are exact.

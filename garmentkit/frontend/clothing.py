@@ -33,8 +33,9 @@ SAME_COLOUR = 9.0
 #: GrabCut's sure-garment seed: the torso between these torso-axis positions, eroded by this share of
 #: the crop, and for a dress (an upper and a lower class) also the body between ``SKIRT_CORE``.
 TORSO_CORE, SKIRT_CORE, CORE_EROSION = (0.25, 0.75), (1.1, 1.4), 1 / 40
-#: An upper-body garment never reaches the legs past this torso-axis position (GrabCut's background seed).
+#: An upper-body garment never reaches the legs past this torso-axis position, nor the feet (GrabCut's background seed).
 UPPER_LIMIT = 1.1
+FEET = [PARTS.index("foot_l"), PARTS.index("foot_r")]
 
 
 class ClothingSegmenter(Protocol):
@@ -149,7 +150,7 @@ class SkinClothingSegmenter:
     body at the hip line (moved by colour at the waist). Skin is a colour model seeded from the
     face and hands that must also beat the garment colours sampled on the torso and thighs. That
     first guess is then recut by GrabCut, seeded with the torso (garment) and the face, hands, head
-    and (for an upper-body garment) the legs past ``UPPER_LIMIT`` (not garment): a brown or beige
+    and (for an upper-body garment) the legs past ``UPPER_LIMIT`` and the feet (not garment): a brown or beige
     knit the skin model took for skin comes back with the torso's colours."""
 
     def segment(self, rgb: np.ndarray, keypoints: np.ndarray, visibility: np.ndarray,
@@ -185,7 +186,8 @@ class SkinClothingSegmenter:
         if wants_lower:  # a dress: everything the skin model calls clothing, recut
             mask = grabcut(rgb, person, cloth, core, never)
         else:
-            mask = grabcut(rgb, person, _clean(mask, person) if mask.any() else mask, core, never | (legs & (along > UPPER_LIMIT)))
+            feet = np.isin(labels, FEET)  # the cut sees no street now, and shoes could join the garment's colours
+            mask = grabcut(rgb, person, _clean(mask, person) if mask.any() else mask, core, never | (legs & (along > UPPER_LIMIT)) | feet)
         return _clean(mask, person) if mask.any() else mask
 
 

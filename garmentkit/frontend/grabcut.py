@@ -1,5 +1,10 @@
-"""GrabCut (``cv2.grabCut``) inside the person mask: colour models of the garment and of everything
-else, learnt from seeds, with a smoothness term that follows image edges."""
+"""GrabCut (``cv2.grabCut``) inside the person mask: colour models of the garment and of the rest of
+the person, learnt from seeds in Lab colour, with a smoothness term that follows image edges.
+
+The cut sees the person alone: pixels outside the person mask (background whatever the cut decides)
+are blacked out. Left in, the street's colours pulled the background model, and a sleeve at the
+person's edge that matched the wall beside it was cheaper to cut away than to keep (clothing IoU on
+realdata-masks 0.788 -> 0.824 with the feet as background seeds, ``clothing``; RGB instead of Lab 0.819)."""
 
 import cv2
 import numpy as np
@@ -30,9 +35,10 @@ def grabcut(rgb: np.ndarray, person: np.ndarray, initial: np.ndarray, sure: np.n
     if garment.all() or not garment.any():  # GrabCut needs samples of both models
         return initial
     background, foreground = np.zeros((1, 65)), np.zeros((1, 65))
-    bgr = cv2.cvtColor(np.ascontiguousarray(rgb[y0:y1, x0:x1]), cv2.COLOR_RGB2BGR)
+    person_only = np.where(person[y0:y1, x0:x1, None], rgb[y0:y1, x0:x1], np.uint8(0))
+    lab = cv2.cvtColor(np.ascontiguousarray(person_only), cv2.COLOR_RGB2LAB)
     cv2.setRNGSeed(0)  # GrabCut seeds its colour models by k-means from OpenCV's global RNG: the same cut every run
-    cv2.grabCut(bgr, box, None, background, foreground, ITERATIONS, cv2.GC_INIT_WITH_MASK)
+    cv2.grabCut(lab, box, None, background, foreground, ITERATIONS, cv2.GC_INIT_WITH_MASK)
     found = np.zeros_like(person)
     found[y0:y1, x0:x1] = (box == cv2.GC_FGD) | (box == cv2.GC_PR_FGD)
     return found & person

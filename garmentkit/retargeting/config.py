@@ -65,8 +65,8 @@ class RefineConfig:
     rigidity_weight: float = 1.0
     scale_prior_weight: float = 2.0
     containment_weights: list[float] = values_field(5.0, 20.0, 20.0)  # phases 1, 2, 3
-    clothing_containment_weights: list[float] = values_field(0.0, 0.0, 20.0)  # phases 1, 2, 3
-    clothing_containment_margin: float = 0.02  # ...for vertices farther than this outside the clothing mask (crop units)
+    clothing_containment_weights: list[float] = values_field(0.0, 0.0, 40.0)  # phases 1, 2, 3
+    clothing_containment_margin: float = 0.01  # ...for vertices farther than this outside the clothing mask (crop units)
     clothing_coverage_weight: float = 5.0  # phase 3: clothing boundary points far from the garment's silhouette pull it out...
     clothing_coverage_margin: float = 0.03  # ...by their distance beyond this (crop units)
     fit_hem: bool = True  # phase 3 also fits the garment's length below the waist (retargeting.hem)
