@@ -25,7 +25,8 @@ class RefineConfig:
 
     Phase 3 also fits the garment's own shape to the photo's clothing: ``clothing_containment_weights``
     (phases 1, 2, 3) pull garment vertices seen outside the clothing mask (holes filled: an arm in front
-    hides the garment, it does not end it) towards it; ``clothing_coverage_weight`` is its mirror: each
+    hides the garment, it does not end it) towards it, all but the contact regions' (where L_c holds the
+    garment: a strapless dress's clothing mask would pull the template's straps off the shoulders); ``clothing_coverage_weight`` is its mirror: each
     clothing boundary point farther than ``clothing_coverage_margin`` from the garment's silhouette
     pulls the nearest silhouette point out (L_d drops such pairs as outliers, so a maxi dress's hem
     at the ankles pulled nothing on a garment that ended at the knees); ``fit_hem`` fits one factor in ``hem_range`` on
@@ -65,7 +66,7 @@ class RefineConfig:
     rigidity_weight: float = 1.0
     scale_prior_weight: float = 2.0
     containment_weights: list[float] = values_field(5.0, 20.0, 20.0)  # phases 1, 2, 3
-    clothing_containment_weights: list[float] = values_field(0.0, 0.0, 40.0)  # phases 1, 2, 3
+    clothing_containment_weights: list[float] = values_field(0.0, 0.0, 60.0)  # phases 1, 2, 3
     clothing_containment_margin: float = 0.01  # ...for vertices farther than this outside the clothing mask (crop units)
     clothing_coverage_weight: float = 5.0  # phase 3: clothing boundary points far from the garment's silhouette pull it out...
     clothing_coverage_margin: float = 0.03  # ...by their distance beyond this (crop units)

@@ -284,7 +284,8 @@ class Refiner:
         person, clothing = fit.mask_distances(uv) if weights.containment or weights.clothing else (None, None)
         if weights.containment and person is not None:
             loss = loss + weights.containment * person.mean()
-        if weights.clothing and clothing is not None:
+        if weights.clothing and clothing is not None:  # the contact regions are L_c's: a strapless dress keeps its straps on
+            clothing = clothing.index_fill(1, self.losses.regions.vertex_index, 0.0)
             loss = loss + weights.clothing * (clothing - self.cfg.clothing_containment_margin).clamp(min=0.0).mean()
         if self.cfg.scale_prior_weight:
             loss = loss + self.cfg.scale_prior_weight * (camera[:, 5] / fit.reference_scale).log().square().mean()
