@@ -36,7 +36,7 @@ def grabcut(rgb: np.ndarray, person: np.ndarray, initial: np.ndarray, sure: np.n
         return initial
     background, foreground = np.zeros((1, 65)), np.zeros((1, 65))
     person_only = np.where(person[y0:y1, x0:x1, None], rgb[y0:y1, x0:x1], np.uint8(0))
-    lab = cv2.cvtColor(np.ascontiguousarray(person_only), cv2.COLOR_RGB2LAB)
+    lab = cv2.cvtColor(person_only, cv2.COLOR_RGB2LAB)  # np.where made a contiguous copy
     cv2.setRNGSeed(0)  # GrabCut seeds its colour models by k-means from OpenCV's global RNG: the same cut every run
     cv2.grabCut(lab, box, None, background, foreground, ITERATIONS, cv2.GC_INIT_WITH_MASK)
     found = np.zeros_like(person)

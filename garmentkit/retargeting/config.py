@@ -26,11 +26,11 @@ class RefineConfig:
     Phase 3 also fits the garment's own shape to the photo's clothing: ``clothing_containment_weights``
     (phases 1, 2, 3) pull garment vertices seen outside the clothing mask (holes filled: an arm in front
     hides the garment, it does not end it) towards it, all but the contact regions' (where L_c holds the
-    garment: a strapless dress's clothing mask would pull the template's straps off the shoulders); ``clothing_coverage_weight`` is its mirror: each
-    clothing boundary point farther than ``clothing_coverage_margin`` from the garment's silhouette
-    pulls the nearest silhouette point out (L_d drops such pairs as outliers, so a maxi dress's hem
-    at the ankles pulled nothing on a garment that ended at the knees); ``fit_hem`` fits one factor in ``hem_range`` on
-    the garment's length below the waist (``retargeting.hem``: a tucked-in or cropped top, which no
+    garment: a strapless dress's clothing mask would pull the template's straps off the shoulders);
+    ``clothing_coverage_weight`` is its mirror: each clothing boundary point farther than
+    ``clothing_coverage_margin`` from the garment's silhouette pulls the nearest silhouette point out
+    (L_d drops such pairs as outliers, so a maxi dress's hem at the ankles pulled nothing on a garment
+    that ended at the knees); ``fit_hem`` fits one factor in ``hem_range`` on the garment's length below the waist (``retargeting.hem``: a tucked-in or cropped top, which no
     basis deformation can make); ``fit_offsets`` fits smooth free per-vertex offsets
     (``retargeting.offsets``; ``offset_smoothness_weight`` keeps neighbours together,
     ``offset_size_weight`` keeps them small). These and the phase-3 cap were chosen on the annotated
