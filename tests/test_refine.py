@@ -231,8 +231,8 @@ def test_phase_3_ramps_its_learning_rates_up_so_its_first_steps_do_not_throw_the
                 scales.append(scale)
             super().step(scale)
 
-    def objective(self, heads, fit, weights):
-        value = Refiner._objective(self, heads, fit, weights)
+    def objective(self, heads, fit, weights, cache=None):
+        value = Refiner._objective(self, heads, fit, weights, cache)
         if weights is self.phase_weights[2] and torch.is_grad_enabled():
             objectives.append(float(value.detach()))
         return value

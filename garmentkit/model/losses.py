@@ -136,65 +136,97 @@ def contact_loss(vertices: torch.Tensor, camera: torch.Tensor, keypoints_uv: tor
     return {"loss": loss, "count": count, "distance": distance, "valid": valid, "anchors": anchors, "projected": projected}
 
 
-def _compact(points: torch.Tensor, mask: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """Move each row's masked points (B, N, 2) to the front and cut to the longest row's count."""
-    keep = int(mask.sum(dim=1).max()) if mask.numel() else 0
-    order = torch.argsort(mask.to(torch.int8), dim=1, descending=True, stable=True)[:, :keep]
-    return torch.gather(points, 1, order[..., None].expand(-1, -1, 2)), torch.gather(mask, 1, order)
-
-
-#: Where ``_nearest_pairs`` moves invalid points (normalised crop units): never anyone's nearest.
+#: Where ``silhouette_pairs`` moves invalid points (normalised crop units): never anyone's nearest.
 _FAR = 1e6
 
 
-def _nearest_pairs(a: torch.Tensor, a_valid: torch.Tensor, b: torch.Tensor, b_valid: torch.Tensor
-                   ) -> tuple[torch.Tensor, torch.Tensor]:
-    """The distance from each point of a (B, P, 2) to its nearest valid point of b (B, L, 2), and
-    from each point of b to its nearest valid point of a, both from one distance matrix (+inf where
-    the other set of a row has no valid point); the gradient flows through the chosen pairs."""
-    with torch.no_grad():  # invalid points moved far away (opposite sides), not masked in the matrix: 3x faster
-        near, far = torch.where(a_valid[..., None], a, _FAR), torch.where(b_valid[..., None], b, -_FAR)
-        # squared distances |a|^2 + |b|^2 - 2 a.b in one batched product (the order cdist's square roots keep, 3x faster)
-        squared = torch.baddbmm(near.square().sum(dim=-1, keepdim=True) + far.square().sum(dim=-1)[:, None], near,
-                                far.transpose(1, 2), alpha=-2.0)
+@dataclass(frozen=True)
+class SilhouettePairs:
+    """Whom ``L_d`` pairs with whom (``silhouette_pairs``, found without gradients): each row's
+    silhouette vertices (B, S) as indices into the garment's M vertices (``vertex_valid``: the real
+    ones, moved to the front), each one's nearest valid target point (B, S), each target point's
+    nearest silhouette vertex (B, P) as an index into S, and whether a row has any valid target point
+    and any silhouette vertex (B,)."""
+
+    vertex: torch.Tensor
+    vertex_valid: torch.Tensor
+    nearest_target: torch.Tensor
+    nearest_vertex: torch.Tensor
+    any_target: torch.Tensor
+    any_vertex: torch.Tensor
+
+
+def _gather_points(points: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
+    """Rows of points (B, N, 2) at index (B, K): (B, K, 2)."""
+    return torch.gather(points, 1, index[..., None].expand(-1, -1, 2))
+
+
+@torch.no_grad()
+def silhouette_pairs(garment_uv: torch.Tensor, vertex_mask: torch.Tensor, target_points: torch.Tensor,
+                     target_valid: torch.Tensor) -> SilhouettePairs:
+    """The nearest pairs between the silhouette vertices ``vertex_mask`` (B, M) bool of the projected
+    garments (B, M, 2) and the valid target points (B, P, 2), both directions from one distance matrix."""
+    keep = int(vertex_mask.sum(dim=1).max()) if vertex_mask.numel() else 0
+    vertex = torch.argsort(vertex_mask.to(torch.int8), dim=1, descending=True, stable=True)[:, :keep]
+    vertex_valid = torch.gather(vertex_mask, 1, vertex)
+    points = _gather_points(garment_uv, vertex)
+    # invalid points moved far away (opposite sides), not masked in the matrix: 3x faster; squared distances
+    # |a|^2 + |b|^2 - 2 a.b in one batched product (the order cdist's square roots keep, 3x faster)
+    near, far = torch.where(vertex_valid[..., None], points, _FAR), torch.where(target_valid[..., None], target_points, -_FAR)
+    squared = torch.baddbmm(near.square().sum(dim=-1, keepdim=True) + far.square().sum(dim=-1)[:, None], near,
+                            far.transpose(1, 2), alpha=-2.0)
+    batch, count, targets = squared.shape
+    # min's indices: faster than argmin on CPU
+    nearest_target = squared.min(dim=2).indices if targets else vertex.new_zeros(batch, count)
+    nearest_vertex = squared.min(dim=1).indices if count else vertex.new_zeros(batch, targets)
+    return SilhouettePairs(vertex, vertex_valid, nearest_target, nearest_vertex, target_valid.any(dim=1), vertex_valid.any(dim=1))
+
+
+def _paired_distances(garment_uv: torch.Tensor, pairs: SilhouettePairs, target_points: torch.Tensor
+                      ) -> tuple[torch.Tensor, torch.Tensor]:
+    """(B, S) each silhouette vertex's distance to its paired target point and (B, P) each target
+    point's to its paired silhouette vertex (+inf in a row with nobody to pair with); the gradient
+    flows through the pairs' current positions."""
+    points = _gather_points(garment_uv, pairs.vertex)
     distances = []
-    for points, others, others_valid, dim in ((a, b, b_valid, 2), (b, a, a_valid, 1)):
+    for ours, others, index, any_other in ((points, target_points, pairs.nearest_target, pairs.any_target),
+                                            (target_points, points, pairs.nearest_vertex, pairs.any_vertex)):
         if others.shape[1] == 0:
-            distances.append(points.new_full(points.shape[:2], float("inf")))
+            distances.append(ours.new_full(ours.shape[:2], float("inf")))
             continue
-        with torch.no_grad():
-            index = squared.min(dim=dim).indices  # min's indices: faster than argmin on CPU
-        distance = _distance(points, torch.gather(others, 1, index[..., None].expand(-1, -1, 2)))
-        distances.append(torch.where(others_valid.any(dim=1)[:, None], distance, torch.full_like(distance, float("inf"))))
+        distance = _distance(ours, _gather_points(others, index))
+        distances.append(torch.where(any_other[:, None], distance, torch.full_like(distance, float("inf"))))
     return distances[0], distances[1]
 
 
-def silhouette_loss(garment_uv: torch.Tensor, vertex_mask: torch.Tensor, target_points: torch.Tensor,
-                    target_valid: torch.Tensor, *, threshold: float) -> dict[str, torch.Tensor]:
+def silhouette_loss(garment_uv: torch.Tensor, vertex_mask: torch.Tensor | None, target_points: torch.Tensor,
+                    target_valid: torch.Tensor, *, threshold: float, pairs: SilhouettePairs | None = None
+                    ) -> dict[str, torch.Tensor | SilhouettePairs]:
     """L_d: symmetric Chamfer distance between the garment's silhouette points and the clothing
     boundary in the image, with outlier rejection (paper Sec. 3.2).
 
     garment_uv (B, M, 2) projected garment vertices; vertex_mask (B, M) bool, the vertices that are
     silhouette points (e.g. visible boundary vertices); target_points (B, P, 2) clothing-boundary
     points (``boundary_points``) with target_valid (B, P) bool; all in normalised crop units. Each
-    point of either set is paired with its nearest point of the other; pairs farther apart than
-    ``threshold`` are dropped. Returns ``loss`` (mean Euclidean distance over the kept pairs of both
-    directions), ``count`` (kept pairs) and ``target_distances`` (B, P): each target point's distance
-    to its nearest silhouette point, none dropped (+inf in a row without silhouette points), which
-    the refinement's clothing coverage pulls the garment out with.
+    point of either set is paired with its nearest point of the other (``pairs``: pairs found
+    before, to measure at the garment's new position instead; ``vertex_mask`` is then unused); pairs
+    farther apart than ``threshold`` are dropped. Returns ``loss`` (mean Euclidean distance over the
+    kept pairs of both directions), ``count`` (kept pairs), ``target_distances`` (B, P): each target
+    point's distance to its nearest silhouette point, none dropped (+inf in a row without silhouette
+    points), which the refinement's clothing coverage pulls the garment out with, and the ``pairs``.
     """
-    template, template_valid = _compact(garment_uv, vertex_mask.bool())
     target_valid = target_valid.bool()
+    if pairs is None:
+        pairs = silhouette_pairs(garment_uv, vertex_mask.bool(), target_points, target_valid)
+    paired = _paired_distances(garment_uv, pairs, target_points)
     distances, kept = [], []
-    pairs = _nearest_pairs(template, template_valid, target_points, target_valid)
-    target_distances = pairs[1]
-    for distance, valid in zip(pairs, (template_valid, target_valid)):
+    for distance, valid in zip(paired, (pairs.vertex_valid, target_valid)):
         keep = valid & (distance <= threshold)
         distances.append(torch.where(keep, distance, torch.zeros_like(distance)))
         kept.append(keep)
     count = sum(k.sum() for k in kept)
     loss = sum(d.sum() for d in distances) / count.clamp(min=1)
-    return {"loss": loss, "count": count, "target_distances": target_distances}
+    return {"loss": loss, "count": count, "target_distances": paired[1], "pairs": pairs}
 
 
 def boundary_points(mask: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:

@@ -13,7 +13,7 @@ import torch
 from garmentkit.camera import Camera, project
 from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.model.config import LossConfig
-from garmentkit.model.losses import ContactRegions, contact_loss, silhouette_loss
+from garmentkit.model.losses import ContactRegions, SilhouettePairs, contact_loss, silhouette_loss
 from garmentkit.model.silhouette import contour_vertices, hem_vertices, vertex_face_incidence
 
 
@@ -72,16 +72,19 @@ class PhotoLosses:
                             min_weight=self.cfg.contact_min_weight, visibility_threshold=self.cfg.visibility_threshold)
 
     def silhouette(self, delta: torch.Tensor, camera: torch.Tensor, targets: PhotoTargets,
-                   uv: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+                   uv: torch.Tensor | None = None, pairs: SilhouettePairs | None = None) -> dict:
         """``silhouette_loss`` between the predicted garments' contour and hems and the clothing
         boundary; a photo without clothing (``PhotoTargets.has_clothing``) adds no pairs (0 if no
-        photo of the batch has clothing). ``uv``: the garments' projection, if the caller has it."""
-        vertices = self.template + delta
-        uv = project(vertices, Camera.from_vector(camera)) if uv is None else uv
-        contour = contour_vertices(vertices, self.faces, self.incidence, camera, self.hem)
-        if targets.has_clothing is not None:
-            contour = contour & targets.has_clothing.bool()[:, None]
-        return silhouette_loss(uv, contour, targets.boundary, targets.silhouette_valid(), threshold=self.cfg.silhouette_threshold)
+        photo of the batch has clothing). ``uv``: the garments' projection, if the caller has it;
+        ``pairs``: the pairs of an earlier call (its ``"pairs"``) to measure again, not found afresh."""
+        uv = project(self.template + delta, Camera.from_vector(camera)) if uv is None else uv
+        contour = None
+        if pairs is None:
+            contour = contour_vertices(self.template + delta, self.faces, self.incidence, camera, self.hem)
+            if targets.has_clothing is not None:
+                contour = contour & targets.has_clothing.bool()[:, None]
+        return silhouette_loss(uv, contour, targets.boundary, targets.silhouette_valid(), threshold=self.cfg.silhouette_threshold,
+                               pairs=pairs)
 
     @torch.no_grad()
     def percent(self, delta: torch.Tensor, camera: torch.Tensor, targets: PhotoTargets) -> dict[str, float]:

@@ -82,6 +82,7 @@ class RefineConfig:
     restart_contact_below_pct: float = 1.0  # ...and the fit's L_c is below this (% of the crop)
     restart_camera_lr_scale: float = 2.5  # that refit's camera learning rate (and twice its camera-phase cap)
     phase3_warmup: int = 10  # phase 3's learning rates ramp up linearly over this many steps (see the docstring)
+    silhouette_pairs_every: int = 4  # L_d's pairs (silhouette vertices, their nearest clothing points) found afresh every this many steps
     tolerance: float = 1e-3
     patience: int = 5
     time_budget_s: float = 3.0  # a cap for slow machines (the slowest annotated photo: 1.9 s with detection, 2-core CPU)
@@ -92,6 +93,7 @@ class RefineConfig:
             caps = getattr(self, name)
             require(len(caps) == 3 and all(0 <= n <= 10_000 for n in caps), f"refine.{name}",
                     "must be three iteration caps in 0..10000 (phases 1, 2, 3)")
+        require(1 <= self.silhouette_pairs_every <= 100, "refine.silhouette_pairs_every", "must be a step count in 1..100")
         for name in ("lr_camera", "lr_deformation", "lr_hem", "lr_offsets_m"):
             require(0 < getattr(self, name) <= 1, f"refine.{name}", "learning rates must be in (0, 1]")
         require(len(self.phase3_lr_scale) == 2 and all(0 <= v <= 1 for v in self.phase3_lr_scale), "refine.phase3_lr_scale",

@@ -8,6 +8,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from garmentkit.retargeting.edges import EdgeEnds
+
 
 class FreeOffsets(nn.Module):
     """(M, 3) offsets, zero at the start; ``forward`` adds them to a (B, M, 3) ΔM. ``roughness``:
@@ -17,15 +19,14 @@ class FreeOffsets(nn.Module):
     def __init__(self, vertex_count: int, edges: np.ndarray, edge_length: float) -> None:
         super().__init__()
         self.offsets = nn.Parameter(torch.zeros(vertex_count, 3))
-        self.register_buffer("edges", torch.from_numpy(np.asarray(edges, np.int64)))
+        self.edges = EdgeEnds(edges)
         self.edge_length = float(edge_length)
 
     def forward(self, delta: torch.Tensor) -> torch.Tensor:
         return delta + self.offsets
 
     def roughness(self) -> torch.Tensor:
-        a, b = self.offsets[self.edges[:, 0]], self.offsets[self.edges[:, 1]]
-        return (a - b).square().sum(dim=-1).mean() / self.edge_length**2
+        return self.edges.differences(self.offsets).square().sum(dim=-1).mean() / self.edge_length**2
 
     def size(self) -> torch.Tensor:
         return self.offsets.square().sum(dim=-1).mean() / self.edge_length**2

@@ -27,8 +27,10 @@ from garmentkit.garment.bundle import GarmentBundle
 from garmentkit.garment.cutting import undirected_edges
 from garmentkit.model.config import LossConfig
 from garmentkit.model.crnet import CRNet
+from garmentkit.model.losses import SilhouettePairs
 from garmentkit.model.photo_losses import PERCENT_OF_CROP, PhotoLosses, PhotoTargets
 from garmentkit.retargeting.config import RefineConfig
+from garmentkit.retargeting.edges import EdgeEnds
 from garmentkit.retargeting.hem import HemLength
 from garmentkit.retargeting.offsets import FreeOffsets
 
@@ -50,18 +52,17 @@ class Heads:
     def copy(self) -> "Heads":
         return Heads(*(copy.deepcopy(m) for m in (self.deformation, self.camera, self.hem, self.offsets)))
 
-    def outputs(self, features: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """(1, M, 3) the cloth's ΔM (the head's, plus the free offsets), the same after the hem
-        length (the garment), and the (1, 6) camera."""
-        cloth, camera = self.deformation(features)[0], self.camera(features)[0]
+    def garment(self, features: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(1, M, 3) the cloth's ΔM (the head's, plus the free offsets) and the same after the hem
+        length (the garment) of the feature (1, F)."""
+        cloth = self.deformation(features)[0]
         if self.offsets is not None:
             cloth = self.offsets(cloth)
-        return cloth, cloth if self.hem is None else self.hem(cloth), camera
+        return cloth, cloth if self.hem is None else self.hem(cloth)
 
     def __call__(self, features: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(1, M, 3) ΔM (after the hem length) and (1, 6) camera of the feature (1, F)."""
-        _, delta, camera = self.outputs(features)
-        return delta, camera
+        return self.garment(features)[1], self.camera(features)[0]
 
 
 @dataclass
@@ -138,6 +139,19 @@ class PhaseWeights:
     coverage: float = 0.0
 
 
+@dataclass
+class PhaseCache:
+    """What one phase keeps between its steps. ``pairs``: L_d's pairs (``SilhouettePairs``; None:
+    find them afresh), kept for ``RefineConfig.silhouette_pairs_every`` steps, since finding them (the
+    contour, the nearest points) is a third of a phase-3 step while the silhouette moves by less than
+    a pixel a step. ``garment``: the cloth, the garment and their plausibility terms, and
+    ``camera``, computed once where the phase does not train them (phases 1 and 2)."""
+
+    pairs: SilhouettePairs | None = None
+    garment: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None
+    camera: torch.Tensor | None = None
+
+
 @contextmanager
 def one_thread() -> Iterator[None]:
     """Run torch on one thread: refinement is many small operations, for which one thread is
@@ -159,6 +173,7 @@ class Refiner:
         self.losses = PhotoLosses(bundle, loss_cfg)
         edges, _ = undirected_edges(bundle.faces)
         self.edges = torch.from_numpy(edges.astype(np.int64))
+        self.edge_ends = EdgeEnds(edges)
         self.hem = HemLength(bundle, *cfg.hem_range) if cfg.fit_hem else None
         edge_length = float(self._lengths(self.losses.template[None]).mean())
         self.offsets = FreeOffsets(len(bundle.vertices), edges, edge_length) if cfg.fit_offsets else None
@@ -172,7 +187,7 @@ class Refiner:
         return Heads.of(self.model, self.hem, self.offsets)
 
     def _lengths(self, vertices: torch.Tensor) -> torch.Tensor:
-        return (vertices[:, self.edges[:, 0]] - vertices[:, self.edges[:, 1]]).norm(dim=-1).clamp(min=1e-9)
+        return self.edge_ends.differences(vertices).norm(dim=-1).clamp(min=1e-9)
 
     def measure(self, delta: torch.Tensor, camera: torch.Tensor, targets: PhotoTargets) -> dict[str, float]:
         """L_c and L_d (% of the crop side) and the edge-length change from the template (%)."""
@@ -274,12 +289,14 @@ class Refiner:
         """The phase's weights for this photo: no L_d where the front end found no clothing."""
         return weights if fit.targets.any_clothing else replace(weights, silhouette=0.0, clothing=0.0, coverage=0.0)
 
-    def _objective(self, heads: Heads, fit: PhotoFit, weights: PhaseWeights) -> torch.Tensor:
+    def _objective(self, heads: Heads, fit: PhotoFit, weights: PhaseWeights, cache: PhaseCache | None = None) -> torch.Tensor:
+        """The phase's objective; ``cache``: what the phase keeps between its steps (``_phase``)."""
         if weights.silhouette or weights.clothing or weights.coverage:
             fit.complete()
-        weights = self._weights(weights, fit)
-        cloth, delta, camera = heads.outputs(fit.features)
-        loss = weights.contact * self.losses.contact(cloth, camera, fit.targets)["loss"]  # the hem length leaves the contacts
+        weights, cache = self._weights(weights, fit), cache or PhaseCache()
+        cloth, delta, plausibility = cache.garment or self._garment(heads, fit)
+        camera = heads.camera(fit.features)[0] if cache.camera is None else cache.camera
+        loss = plausibility + weights.contact * self.losses.contact(cloth, camera, fit.targets)["loss"]  # the hem length leaves the contacts
         uv = project(self.losses.template + delta, Camera.from_vector(camera))  # once, for the masks and L_d
         person, clothing = fit.mask_distances(uv) if weights.containment or weights.clothing else (None, None)
         if weights.containment and person is not None:
@@ -290,18 +307,27 @@ class Refiner:
         if self.cfg.scale_prior_weight:
             loss = loss + self.cfg.scale_prior_weight * (camera[:, 5] / fit.reference_scale).log().square().mean()
         if weights.silhouette or weights.coverage:
-            silhouette = self.losses.silhouette(delta, camera, fit.targets, uv)
+            silhouette = self.losses.silhouette(delta, camera, fit.targets, uv, cache.pairs)
+            cache.pairs = silhouette["pairs"]
             loss = loss + weights.silhouette * silhouette["loss"]
             if weights.coverage:
                 loss = loss + weights.coverage * self._uncovered(silhouette["target_distances"], fit.targets.silhouette_valid())
-        if self.cfg.rigidity_weight:  # on the cloth's ΔM: a shorter hem is no stretched cloth
+        return loss
+
+    def _garment(self, heads: Heads, fit: PhotoFit) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """The cloth's and the garment's ΔM (``Heads.garment``) and the plausibility terms on them:
+        the rigidity of the cloth (a shorter hem is no stretched cloth), the hem length's prior, the
+        free offsets' smoothness and size."""
+        cloth, delta = heads.garment(fit.features)
+        loss = cloth.new_zeros(())
+        if self.cfg.rigidity_weight:
             change = self._lengths(self.losses.template + cloth) / fit.reference_lengths - 1
             loss = loss + self.cfg.rigidity_weight * change.square().mean()
         if heads.hem is not None and self.cfg.hem_prior_weight:
             loss = loss + self.cfg.hem_prior_weight * heads.hem.factor.log().square()
         if heads.offsets is not None:
             loss = loss + self.cfg.offset_smoothness_weight * heads.offsets.roughness() + self.cfg.offset_size_weight * heads.offsets.size()
-        return loss
+        return cloth, delta, loss
 
     def _uncovered(self, distances: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
         """The clothing coverage: the clothing boundary points' mean distance (1, P) to the garment's
@@ -309,6 +335,13 @@ class Refiner:
         counted = valid & distances.isfinite()
         beyond = torch.where(counted, distances - self.cfg.clothing_coverage_margin, torch.zeros_like(distances)).clamp(min=0.0)
         return beyond.sum() / counted.sum().clamp(min=1)
+
+    @torch.no_grad()
+    def _fixed(self, heads: Heads, fit: PhotoFit, trained: list[nn.Module]) -> PhaseCache:
+        """The outputs a phase training ``trained`` leaves as they are, computed once."""
+        garment_trains = any(m is t for m in (heads.deformation, heads.hem, heads.offsets) for t in trained)
+        return PhaseCache(garment=None if garment_trains else self._garment(heads, fit),
+                          camera=None if any(heads.camera is t for t in trained) else heads.camera(fit.features)[0])
 
     def _phase(self, heads: Heads, fit: PhotoFit, groups: list[tuple[nn.Module, float]], weights: PhaseWeights,
                cap: int, deadline: float, warmup: int = 0) -> int:
@@ -321,14 +354,20 @@ class Refiner:
                 module.requires_grad_(any(module is m for m in modules))
         optimizer = Adam((m.parameters(), lr) for m, lr in groups)
         history: list[float] = []
-        best, best_state = float("inf"), None
+        parameters = [parameter for module in modules for parameter in module.parameters()]
+        best, best_state = float("inf"), [parameter.detach().clone() for parameter in parameters]  # copied into, not allocated, each step
+        cache = self._fixed(heads, fit, modules)
         for step in range(cap):
             if time.perf_counter() > deadline:
                 break
-            loss = self._objective(heads, fit, weights)
+            if step % self.cfg.silhouette_pairs_every == 0:
+                cache.pairs = None
+            loss = self._objective(heads, fit, weights, cache)
             value = float(loss.detach())
             if value < best:
-                best, best_state = value, [{k: v.detach().clone() for k, v in m.named_parameters()} for m in modules]
+                best = value
+                for kept, parameter in zip(best_state, parameters):
+                    kept.copy_(parameter.detach())
             history.append(value)
             if not loss.requires_grad:  # nothing to fit (no visible contact region, no silhouette term)
                 break
@@ -342,9 +381,8 @@ class Refiner:
         else:
             step = cap
         final = float(self._objective(heads, fit, weights).detach())
-        if best_state is not None and final > best:
+        if final > best:
             with torch.no_grad():
-                for module, state in zip(modules, best_state):
-                    for name, value in module.named_parameters():
-                        value.copy_(state[name])
+                for parameter, kept in zip(parameters, best_state):
+                    parameter.copy_(kept)
         return step
