@@ -36,8 +36,9 @@ REFINED = "+refine"
 #: GrabCut, refinement's phase 3 with the clothing containment, hem length and free offsets;
 #: 5: the body fit's Adam fused, its cosine schedule in closed form; 6: refinement's phase 3 warms
 #: its learning rates up, L_d's nearest pairs from squared distances; 7: GrabCut sees the person
-#: alone, in Lab, the feet sure background for a top; the clothing containment 60 / 0.01, not on the contacts).
-METHODS_VERSION = 7
+#: alone, in Lab, the feet sure background for a top; the clothing containment 60 / 0.01, not on the contacts;
+#: 8: L_d's pairs found every 4 phase-3 steps, edge differences by ``index_select``).
+METHODS_VERSION = 8
 BODY_FIT_ROWS = ("bodyfit", "bodyfit+clothing")
 UNIVERSAL = "universal"
 #: The truth's row (``SyntheticSource.oracle``): how much error is left when the body and camera are exact.
