@@ -320,3 +320,18 @@ def test_vertex_normals_by_the_incidence_matrix_sum_the_faces_around_each_vertex
     both = contour_vertices(vertices, faces_t, sparse, cameras, hem)
     for b in range(2):
         assert torch.equal(both[b], contour_vertices(vertices[b:b + 1], faces_t, sparse, cameras[b:b + 1], hem)[0])
+
+
+def test_silhouette_loss_measures_given_pairs_at_the_garment_s_new_place():
+    """Pairs found once (``pairs``) and measured again after the garment moved: the same pairs, each at
+    its new distance (a translation by less than half the points' spacing keeps every nearest partner)."""
+    target = ring(12)[None]
+    everything = torch.ones(1, 12, dtype=torch.bool)
+    first = silhouette_loss(target + torch.tensor([0.03, 0.0]), everything, target, everything, threshold=0.1)
+    moved = target + torch.tensor([0.0, 0.04])
+    again = silhouette_loss(moved, None, target, everything, threshold=0.1, pairs=first["pairs"])
+    fresh = silhouette_loss(moved, everything, target, everything, threshold=0.1)
+    assert again["loss"].item() == pytest.approx(0.04, rel=1e-4) == fresh["loss"].item()
+    assert torch.equal(again["pairs"].nearest_target, first["pairs"].nearest_target)
+    far = silhouette_loss(target + torch.tensor([0.3, 0.0]), None, target, everything, threshold=0.1, pairs=first["pairs"])
+    assert far["count"].item() == 0  # the kept pairs are now beyond the threshold: dropped as before

@@ -281,3 +281,24 @@ def test_a_clothing_mask_that_reaches_below_the_garment_lengthens_it(setup):
     plain = hem_height(refiner(retargeter, clothing_coverage_weight=0.0).run(batch))
     covered = hem_height(refiner(retargeter).run(batch))
     assert covered > plain + 0.2 * stretch, (plain, covered, bottom + stretch)
+
+
+def test_what_a_phase_does_not_train_is_computed_once_and_fits_the_same(setup, monkeypatch):
+    """Phases 1 and 2 take the garment (phase 1) and the camera (phase 2) they do not train from a
+    ``PhaseCache`` made once: the fit is the one that recomputes them every step, bit for bit."""
+    import garmentkit.retargeting.refine as refine
+
+    retargeter, detection, arrays = setup
+    batch = as_batch({**arrays, "outside": outside_distance(detection), "outside_clothing": outside_clothing_distance(detection)})
+    chosen = refiner(retargeter, silhouette_pairs_every=1, iterations=[6, 6, 6], tolerance=0.0)
+    cached = chosen.run(batch)
+    kinds = []
+    monkeypatch.setattr(refine.Refiner, "_fixed", lambda self, heads, fit, trained: kinds.append(len(trained)) or refine.PhaseCache())
+    recomputed = chosen.run(batch)
+    assert kinds == [1, 1, 4]  # camera, deformation, then camera + deformation + hem + offsets
+    assert torch.equal(cached.delta, recomputed.delta) and torch.equal(cached.camera, recomputed.camera)
+
+
+def test_silhouette_pairs_every_is_a_step_count():
+    with pytest.raises(ConfigError, match="refine.silhouette_pairs_every"):
+        load_config(["refine.silhouette_pairs_every=0"])
