@@ -139,4 +139,5 @@ def retarget(image: Image, garment: str = "tshirt", *, refine: bool = True, mask
 def detect(image: Image, garment: str = "tshirt", overrides: Sequence[str] = ()) -> DetectionResult:
     """The front end on a photo (path or (H, W, 3) uint8 RGB) for ``garment``'s clothing classes."""
     cfg = load_config([f"garment={garment}", *overrides])
-    return build_frontend(cfg).run(_image(image), load_garment(garment).spec.segmentation_classes)
+    spec = load_garment(garment).spec
+    return build_frontend(cfg).run(_image(image), spec.segmentation_classes, reach=spec.torso_reach)

@@ -145,6 +145,8 @@ def test_garment_is_placed_classified_and_bound(imported, body, key):
     assert source["sha256"] == hashlib.sha256(outfit(key[0]).read_bytes()).hexdigest()
     assert 0 < source["fit_residual_m"] < MAX_RESIDUAL_M
     assert "fit         residual" in output and str(bundle.file("preview.png")) in output
+    reach = bundle.spec.torso_reach  # how far down the torso: the crop top ends above the waist, a tee at the hips
+    assert reach < 0.6 if short == "ext-croptop" else reach > 0.85, reach
 
     # where it belongs: close to MakeHuman's own placement on this body, and outside the body
     truth = mhclo_placement(body, key[0])[components(read_obj(outfit(key[0]), 10**6))[key[1]]]

@@ -132,6 +132,8 @@ def _edit_spec(bundle_dir, **changes):
         (lambda d: _edit_spec(d, checkpoint="model.safetensors"), "missing checkpoint"),
         (lambda d: _edit_spec(d, colour="red"), "unknown keys"),
         (lambda d: _edit_spec(d, segmentation_classes=["hats"]), "segmentation_classes"),
+        (lambda d: _edit_spec(d, torso_reach="low"), "torso_reach 'low'"),
+        (lambda d: _edit_spec(d, torso_reach=-1), "torso_reach -1"),
     ],
 )
 def test_broken_bundles_fail_in_one_line(bundle_dir, damage, message):

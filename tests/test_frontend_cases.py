@@ -119,7 +119,7 @@ class _WholePersonPlugin:
     """A third-party clothing segmenter plugged in through the hook: all of the person is clothing."""
 
     class Segmenter:
-        def segment(self, rgb, keypoints, visibility, person, classes):
+        def segment(self, rgb, keypoints, visibility, person, classes, reach=None):
             return person.copy()
 
     @hookimpl

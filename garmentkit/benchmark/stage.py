@@ -150,7 +150,7 @@ def _evaluate(source, methods: Methods, frontend, bundle: GarmentBundle, results
     """Each method's results on ``source``, after running what is missing."""
     names = [m for m in methods.names if m != ORACLE or hasattr(source, "oracle")]  # the truth's row: where truth is
     stores = {m: MethodStore(results, source.key, m, methods.key(m), {"source": source.key}) for m in names}
-    classes = bundle.spec.segmentation_classes
+    spec = bundle.spec
     for name in tqdm(source.names, desc=f"benchmark {source.key}", unit="photo", disable=not progress, dynamic_ncols=True):
         pending = [m for m in names if not stores[m].done(name)]
         stale = [m for m in names if m not in pending and stores[m].stale(name, source.scoring)]
@@ -158,7 +158,7 @@ def _evaluate(source, methods: Methods, frontend, bundle: GarmentBundle, results
             continue
         image = source.image(name)
         try:
-            detection = frontend.run(image, classes)
+            detection = frontend.run(image, spec.segmentation_classes, reach=spec.torso_reach)
             require_clothing(detection)  # a photo no method can use counts as not detected, for all alike
         except InputError as exc:
             for m in pending:

@@ -39,10 +39,10 @@ def detect(
     user_box = _parse_box(box) if box is not None else None
     if person is not None and user_box is not None:
         raise InputError("use either --person or --box, not both")
-    classes = load_garment(cfg.garment).spec.segmentation_classes
+    spec = load_garment(cfg.garment).spec
     rgb = load_image(image)
     user_mask = load_mask(mask, rgb.shape[:2]) if mask is not None else None
-    result = build_frontend(cfg).run(rgb, classes, mask=user_mask, person=person, box=user_box)
+    result = build_frontend(cfg).run(rgb, spec.segmentation_classes, mask=user_mask, person=person, box=user_box, reach=spec.torso_reach)
 
     folder = out or Path(cfg.output_dir) / "detect"
     png, report = folder / f"{image.stem}.detect.png", folder / f"{image.stem}.detect.json"
@@ -55,7 +55,7 @@ def detect(
     which = "given --box" if user_box else f"person {result.person_index} ({'largest' if result.person_index == 0 else 'chosen'})"
     typer.echo(f"people seen  {len(result.people)}; using {which}")
     typer.echo(f"keypoints    {seen} of {len(result.visibility)} visible; crop {result.crop.box} -> {result.crop.size} px")
-    typer.echo(f"clothing     {summary['mask_areas']['clothing_px']} px ({', '.join(classes)}; {result.clothing_source}), "
+    typer.echo(f"clothing     {summary['mask_areas']['clothing_px']} px ({', '.join(spec.segmentation_classes)}; {result.clothing_source}), "
                f"person {summary['mask_areas']['person_px']} px")
     typer.echo(f"time         {result.timings_ms['total']:.0f} ms")
     typer.echo(f"wrote        {png}\n             {report}")

@@ -35,6 +35,9 @@ SAME_COLOUR = 9.0
 TORSO_CORE, SKIRT_CORE, CORE_EROSION = (0.25, 0.75), (1.1, 1.4), 1 / 40
 #: An upper-body garment never reaches the legs past this torso-axis position, nor the feet (GrabCut's background seed).
 UPPER_LIMIT = 1.1
+#: With the garment's ``torso_reach`` known (``GarmentSpec``), the sure-garment seed ends this far above
+#: it (a crop top's bare midriff is no garment seed), and a top never reaches the trunk or legs this far below it.
+REACH_SEED_MARGIN, REACH_LIMIT_MARGIN = 0.1, 0.3
 FEET = [PARTS.index("foot_l"), PARTS.index("foot_r")]
 
 
@@ -42,9 +45,10 @@ class ClothingSegmenter(Protocol):
     """What the front end needs from a clothing segmenter (all arrays in one square crop)."""
 
     def segment(self, rgb: np.ndarray, keypoints: np.ndarray, visibility: np.ndarray,
-                person: np.ndarray, classes: Sequence[str]) -> np.ndarray:
+                person: np.ndarray, classes: Sequence[str], reach: float | None = None) -> np.ndarray:
         """(S, S) bool garment pixels of ``classes`` in the (S, S, 3) uint8 RGB crop, given the
-        (K, 2) crop-pixel keypoints, their visibility and the (S, S) bool person mask."""
+        (K, 2) crop-pixel keypoints, their visibility and the (S, S) bool person mask; ``reach``: how
+        far down the torso the garment goes (``GarmentSpec.torso_reach``: 0 shoulders, 1 hips), if known."""
 
 
 def _axis_position(keypoints: np.ndarray, xy: np.ndarray) -> np.ndarray:
@@ -151,10 +155,11 @@ class SkinClothingSegmenter:
     face and hands that must also beat the garment colours sampled on the torso and thighs. That
     first guess is then recut by GrabCut, seeded with the torso (garment) and the face, hands, head
     and (for an upper-body garment) the legs past ``UPPER_LIMIT`` and the feet (not garment): a brown or beige
-    knit the skin model took for skin comes back with the torso's colours."""
+    knit the skin model took for skin comes back with the torso's colours. A garment's ``reach`` keeps
+    the torso seed above its hem and, for a top, the trunk and legs well below its hem out (a crop top)."""
 
     def segment(self, rgb: np.ndarray, keypoints: np.ndarray, visibility: np.ndarray,
-                person: np.ndarray, classes: Sequence[str]) -> np.ndarray:
+                person: np.ndarray, classes: Sequence[str], reach: float | None = None) -> np.ndarray:
         size = person.shape[0]
         lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB)
         labels = part_map(keypoints, size)
@@ -177,7 +182,8 @@ class SkinClothingSegmenter:
         if not wants_upper:  # a lower-body garment alone keeps the colour split (no torso seed to start from)
             return _clean(mask, person) if mask.any() else mask
         erosion = 2 * max(1, int(CORE_EROSION * size)) + 1
-        core = body & trunk & (along > TORSO_CORE[0]) & (along < TORSO_CORE[1])
+        core_end = TORSO_CORE[1] if reach is None else min(TORSO_CORE[1], reach - REACH_SEED_MARGIN)
+        core = body & trunk & (along > TORSO_CORE[0]) & (along < core_end)
         if wants_lower:
             core |= body & (along > SKIRT_CORE[0]) & (along < SKIRT_CORE[1])
         core = cv2.erode(core.astype(np.uint8), np.ones((erosion, erosion), np.uint8)) > 0
@@ -187,7 +193,10 @@ class SkinClothingSegmenter:
             mask = grabcut(rgb, person, cloth, core, never)
         else:
             feet = np.isin(labels, FEET)  # the cut sees no street now, and shoes could join the garment's colours
-            mask = grabcut(rgb, person, _clean(mask, person) if mask.any() else mask, core, never | (legs & (along > UPPER_LIMIT)) | feet)
+            never |= (legs & (along > UPPER_LIMIT)) | feet
+            if reach is not None:
+                never |= (trunk | legs) & (along > reach + REACH_LIMIT_MARGIN)
+            mask = grabcut(rgb, person, _clean(mask, person) if mask.any() else mask, core, never)
         return _clean(mask, person) if mask.any() else mask
 
 

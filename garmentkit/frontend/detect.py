@@ -173,12 +173,14 @@ class Frontend:
 
     def run(self, image: np.ndarray, classes: Sequence[str], mask: np.ndarray | None = None,
             person: int | None = None, box: Sequence[float] | None = None, *,
-            near: tuple[float, float, float, float] | None = None, wait: bool = True) -> DetectionResult:
+            near: tuple[float, float, float, float] | None = None, wait: bool = True,
+            reach: float | None = None) -> DetectionResult:
         """Detect on an (H, W, 3) uint8 RGB ``image``; ``mask`` is a user's (H, W) bool clothing mask;
         without ``person`` or ``box``, the person nearest the box ``near`` (else the largest).
         ``wait=False`` returns once the person is found, the clothing still being segmented on a
         thread of its own (``DetectionResult.found_clothing``), so that the caller can meanwhile do
-        what needs the person alone (GrabCut, most of the segmenter's time, releases the GIL)."""
+        what needs the person alone (GrabCut, most of the segmenter's time, releases the GIL).
+        ``reach``: the garment's ``GarmentSpec.torso_reach``, for the segmenter."""
         _check_image(image)
         if mask is not None and mask.shape != image.shape[:2]:
             raise InputError(f"clothing mask is {mask.shape[1]}x{mask.shape[0]} but the image is {image.shape[1]}x{image.shape[0]}")
@@ -196,10 +198,10 @@ class Frontend:
                 if second.score > first.score:
                     final, which = second, "second"
         timings["second_pass"] = (time.perf_counter() - tick) * 1000
-        return self._finish(image, classes, mask, final, [p.box for p in people], index, which, scores, timings, start, wait)
+        return self._finish(image, classes, mask, final, [p.box for p in people], index, which, scores, timings, start, wait, reach)
 
     def follow(self, image: np.ndarray, classes: Sequence[str], previous: DetectionResult, person: int | None = None,
-               box: Sequence[float] | None = None) -> DetectionResult:
+               box: Sequence[float] | None = None, reach: float | None = None) -> DetectionResult:
         """Detect in the next video frame from ``previous`` (the last frame's result): one pass on
         the framing around its person. When that finds nobody or somebody else, the frame is
         detected afresh (``run``) with the given ``person`` / ``box``, or else with the person seen
@@ -208,10 +210,10 @@ class Frontend:
         start = time.perf_counter()
         found = run_pass(self.detector, image, self._framing(previous.person_box))
         if found is None or not moved_little(previous.keypoints, found.keypoints, previous.person_box):
-            return self.run(image, classes, None, person, box, near=previous.person_box)
+            return self.run(image, classes, None, person, box, near=previous.person_box, reach=reach)
         timings = {"followed_pass": (time.perf_counter() - start) * 1000}
         return self._finish(image, classes, None, found, previous.people, previous.person_index, "followed",
-                            {"followed": found.score}, timings, start)
+                            {"followed": found.score}, timings, start, reach=reach)
 
     def _framing(self, person_box: tuple[float, float, float, float]) -> CropTransform:
         """The detector's framing around a person's box (the second pass's)."""
@@ -219,7 +221,7 @@ class Frontend:
 
     def _finish(self, image: np.ndarray, classes: Sequence[str], mask: np.ndarray | None, final: PosePass,
                 people: list, index: int | None, which: str, scores: dict[str, float], timings: dict[str, float],
-                start: float, wait: bool = True) -> DetectionResult:
+                start: float, wait: bool = True, reach: float | None = None) -> DetectionResult:
         """The network crop and the person and clothing masks of the detection ``final``."""
         resolution = self.settings.resolution
         crop = square_around(final.extent(), self.settings.crop_padding, resolution)
@@ -232,7 +234,7 @@ class Frontend:
                 cloth_work, source = work.extract(mask), "mask file"
             else:
                 cloth_work = self.segmenter.segment(work.extract(image), work.to_crop(final.keypoints), final.visibility,
-                                                    person_work, list(classes))
+                                                    person_work, list(classes), reach)
                 source = self.clothing_name
             cloth_crop = _shrink(cloth_work, resolution)
             found = Clothing(work.paste(cloth_work, image.shape[:2]) > 0.5, cloth_crop, boundary_points(cloth_crop), source)

@@ -11,7 +11,7 @@ from garmentkit.atomic import write_png
 from garmentkit.body.model import BodyModel
 from garmentkit.garment.atlas import make_atlas
 from garmentkit.garment.bundle import PREVIEW_FILE, TEXTURE_FILE, UV_FILE, GarmentSpec, write_bundle
-from garmentkit.garment.derive import KIND_CLASSES, bind_garment, infer_kind
+from garmentkit.garment.derive import KIND_CLASSES, bind_garment, infer_kind, torso_reach
 from garmentkit.garment.fabric import write_fabric_texture
 from garmentkit.garment.preview import preview_image
 from garmentkit.garment.uv import UVMap
@@ -41,7 +41,8 @@ def bundle_from_mesh(target: Path, vertices: np.ndarray, faces: np.ndarray, body
     uv = make_atlas(vertices, faces) if uv is None else uv
     texture = TEXTURE_FILE if uv.texture is None else f"texture{uv.texture.suffix.lower()}"
     spec = GarmentSpec(name=target.name, kind=kind or inferred, output_size=len(vertices), segmentation_classes=classes,
-                       description=description, body_model=body.name, uv=UV_FILE, texture=texture, source=source)
+                       description=description, body_model=body.name, uv=UV_FILE, texture=texture, source=source,
+                       torso_reach=torso_reach(vertices, binding, body))
     with tempfile.TemporaryDirectory() as tmp:
         if uv.texture is None:
             uv = replace(uv, texture=write_fabric_texture(Path(tmp) / TEXTURE_FILE))

@@ -17,6 +17,9 @@ import numpy as np
 
 from garmentkit.atomic import atomic_path
 
+#: Body parts under a garment's sleeves (``GarmentBinding.part_names`` starting so).
+SLEEVE_PARTS = ("shoulder", "upperarm", "forearm", "hand")
+
 
 @dataclass
 class GarmentBinding:
@@ -72,6 +75,11 @@ class GarmentBinding:
         arrays = [self.contact_body_barycentric, self.region_keypoint_weights, self.skin_weights, self.body_distance]
         if not all(np.isfinite(a).all() for a in arrays):
             raise ValueError("NaN or infinite values")
+
+    def sleeve_vertices(self) -> np.ndarray:
+        """(M,) bool: the vertices over a sleeve's body parts (``SLEEVE_PARTS``); the rest is the garment's body."""
+        names = [str(n) for n in self.part_names]
+        return np.array([name.startswith(SLEEVE_PARTS) for name in names], bool)[np.asarray(self.vertex_parts)]
 
     def regions(self) -> dict[str, np.ndarray]:
         """Contact garment vertex ids of each region, by region name."""

@@ -81,6 +81,7 @@ class GarmentSpec:
     preview: str = PREVIEW_FILE
     source: dict[str, Any] = field(default_factory=dict)
     checkpoint: str | None = None
+    torso_reach: float | None = None  # derive.torso_reach: how far down the torso the garment goes (None: not known)
     format_version: int = FORMAT_VERSION
 
 
@@ -135,6 +136,9 @@ def _read_spec(path: Path) -> GarmentSpec:
         _fail(path, f"kind '{spec.kind}' is not one of {list(KINDS)}")
     if spec.units != "m":
         _fail(path, f"units '{spec.units}': bundles are stored in metres ('m')")
+    reach = spec.torso_reach
+    if reach is not None and not (isinstance(reach, (int, float)) and not isinstance(reach, bool) and 0 < reach < 10):
+        _fail(path, f"torso_reach {reach!r} must be a number in (0, 10) (0 shoulders, 1 hips) or absent")
     bad = [c for c in spec.segmentation_classes if c not in SEGMENTATION_CLASSES]
     if not spec.segmentation_classes or bad:
         _fail(path, f"segmentation_classes must be a non-empty subset of {list(SEGMENTATION_CLASSES)}")

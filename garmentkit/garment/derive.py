@@ -158,3 +158,16 @@ def infer_kind(vertices: np.ndarray, binding: GarmentBinding, body: BodyModel) -
     if tube:
         return ("dress", ["upper_clothes", "dress"]) if upper else ("skirt", ["skirt"])
     return ("other", ["upper_clothes", "pants"]) if upper else ("pants", ["pants"])
+
+
+
+def torso_reach(vertices: np.ndarray, binding: GarmentBinding, body: BodyModel) -> float:
+    """How far down the body the garment's body (not its sleeves) reaches on the rest body, along the
+    shoulder-to-hip axis: 0 at the shoulders, 1 at the hips (a crop top ~0.4, a T-shirt ~1.05, a dress
+    past 1.2). The clothing segmenter takes no sure-garment seed below it (``GarmentSpec.torso_reach``)."""
+    keypoints = dict(zip(body.keypoint_names, body.rest_keypoints))
+    shoulder_z = (keypoints["left_shoulder"][2] + keypoints["right_shoulder"][2]) / 2
+    hip_z = (keypoints["left_hip"][2] + keypoints["right_hip"][2]) / 2
+    body_part = ~binding.sleeve_vertices()
+    lowest = float(vertices[body_part, 2].min()) if body_part.any() else float(vertices[:, 2].min())
+    return round(float((shoulder_z - lowest) / (shoulder_z - hip_z)), 3)

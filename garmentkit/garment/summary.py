@@ -16,6 +16,7 @@ def summarize(bundle: GarmentBundle) -> str:
         f"bundle      {bundle.path}",
         f"mesh        {len(bundle.vertices)} vertices (output size {spec.output_size}), {len(bundle.faces)} triangles",
         f"classes     {', '.join(spec.segmentation_classes)}",
+        f"reaches     {'unknown' if spec.torso_reach is None else f'{spec.torso_reach:.2f}'} down the torso (0 shoulders, 1 hips)",
         f"contacts    {len(binding.contact_vertices)} in {len(counts)} regions: {contacts}",
         f"body gap    min {distance.min() * 1000:.1f} mm, median {np.median(distance) * 1000:.1f} mm, "
         f"max {distance.max() * 1000:.1f} mm",

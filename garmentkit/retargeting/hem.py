@@ -15,8 +15,6 @@ from garmentkit.garment.bundle import GarmentBundle
 
 #: The pivot's height between the lowest and highest body vertex of the (deformed) garment.
 PIVOT_HEIGHT = 0.5
-#: Parts of the garment that are sleeves, never scaled (``GarmentBinding.part_names``).
-ARM_PARTS = ("shoulder", "upperarm", "forearm", "hand")
 #: Canonical body frame axis that points up.
 UP = 2
 
@@ -29,10 +27,7 @@ class HemLength(nn.Module):
     def __init__(self, bundle: GarmentBundle, shortest: float, longest: float) -> None:
         super().__init__()
         self.shortest, self.longest = float(shortest), float(longest)
-        binding = bundle.binding
-        names = [str(n) for n in binding.part_names]
-        arm = np.array([name.startswith(ARM_PARTS) for name in names])
-        body = ~arm[np.asarray(binding.vertex_parts)]
+        body = ~bundle.binding.sleeve_vertices()  # the sleeves are never scaled
         self.register_buffer("body", torch.from_numpy(body))
         self.register_buffer("template", torch.from_numpy(bundle.vertices.astype(np.float32)))
         share = (1.0 - self.shortest) / (self.longest - self.shortest)

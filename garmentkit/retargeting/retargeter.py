@@ -96,10 +96,10 @@ class Retargeter:
         """The front end on ``image`` with the garment's segmentation classes; following the person
         of ``previous`` (the last video frame's detection) when given. ``wait=False``: the clothing
         may still be segmented when this returns (``Frontend.run``)."""
-        classes = self.bundle.spec.segmentation_classes
+        spec = self.bundle.spec
         if previous is not None and mask is None:
-            return self.frontend.follow(image, classes, previous, person, box)
-        return self.frontend.run(image, classes, mask=mask, person=person, box=box, wait=wait)
+            return self.frontend.follow(image, spec.segmentation_classes, previous, person, box, reach=spec.torso_reach)
+        return self.frontend.run(image, spec.segmentation_classes, mask=mask, person=person, box=box, wait=wait, reach=spec.torso_reach)
 
     def _start(self, previous: "Retargeted | None", warm_start: str) -> Heads | None:
         """The heads a video frame's refinement starts from (None: CRNet's own)."""

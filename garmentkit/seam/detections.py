@@ -37,12 +37,12 @@ class DetectedRenders:
     def __iter__(self) -> Iterator[tuple[SyntheticPhoto, "DetectionResult"]]:
         self.found = self.missed = 0
         stream = np.random.default_rng(self.seed)
-        classes = self.generator.bundle.spec.segmentation_classes
+        spec = self.generator.bundle.spec
         for i in tqdm(range(self.count), desc=self.progress, unit="photo", mininterval=5, disable=self.progress is None):
             rng = np.random.default_rng([self.seed, i]) if self.seed_each else stream
             photo = render_photo(self.generator, rng, **self.render_options)
             try:
-                detection = self.frontend.run(photo.image, classes)
+                detection = self.frontend.run(photo.image, spec.segmentation_classes, reach=spec.torso_reach)
             except InputError:
                 self.missed += 1
                 continue

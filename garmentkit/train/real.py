@@ -63,7 +63,8 @@ class RealImages:
         if not paths:
             raise InputError(f"train.real_images: no images ({', '.join(IMAGE_SUFFIXES)}) in {folder}")
         items, skipped = [], []
-        key = json.dumps([list(bundle.spec.segmentation_classes), asdict(detect), resolution, source_version(body2d), source_version(photo)])
+        key = json.dumps([list(bundle.spec.segmentation_classes), bundle.spec.torso_reach, asdict(detect), resolution,
+                          source_version(body2d), source_version(photo)])
         for path in tqdm(paths, desc="real photos", unit="photo", disable=not progress, dynamic_ncols=True):
             digest = hashlib.sha256(path.read_bytes() + key.encode()).hexdigest()[:24]
             cached = cache_dir() / "real" / f"{digest}.npz"
@@ -85,4 +86,5 @@ class RealImages:
 
 def _detect(frontend, path: Path, bundle: GarmentBundle, resolution: int) -> dict[str, np.ndarray]:
     """One photo's arrays; ``InputError`` if unreadable, without a person or without clothing."""
-    return photo_arrays(frontend.run(load_image(path), bundle.spec.segmentation_classes), resolution)
+    spec = bundle.spec
+    return photo_arrays(frontend.run(load_image(path), spec.segmentation_classes, reach=spec.torso_reach), resolution)

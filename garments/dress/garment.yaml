@@ -30,4 +30,5 @@ source:
   ease_m: 0.006
   contact_threshold_m: 0.012
 checkpoint: checkpoint
+torso_reach: 1.742
 format_version: 1

@@ -28,4 +28,5 @@ source:
   ease_m: 0.006
   contact_threshold_m: 0.012
 checkpoint: null
+torso_reach: 0.65
 format_version: 1
