@@ -116,10 +116,11 @@ def test_people_choice_box_and_user_mask(tmp_path, frontend, photo, truth):
 
 
 class _WholePersonPlugin:
-    """A third-party clothing segmenter plugged in through the hook: all of the person is clothing."""
+    """A third-party clothing segmenter plugged in through the hook: all of the person is clothing. Its
+    ``segment`` predates the garment's ``reach`` and goes on working without it."""
 
     class Segmenter:
-        def segment(self, rgb, keypoints, visibility, person, classes, reach=None):
+        def segment(self, rgb, keypoints, visibility, person, classes):
             return person.copy()
 
     @hookimpl

@@ -9,6 +9,7 @@ In a video, ``Frontend.follow`` runs one pass on the framing around the previous
 (what the second pass would use) and falls back to ``run`` when it finds nobody or somebody else.
 """
 
+import inspect
 import time
 from collections.abc import Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -148,6 +149,12 @@ class Frontend:
     settings: Any  # the ``detect`` config section (garmentkit.config_schema.DetectConfig)
     clothing_name: str = "skin"
     _segmenting: ThreadPoolExecutor = field(default_factory=lambda: ThreadPoolExecutor(1, "clothing"), init=False, repr=False)
+    #: whether the segmenter takes the garment's ``reach`` (a plugin written before it existed does not, and
+    #: segments as it did)
+    _takes_reach: bool = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self._takes_reach = "reach" in inspect.signature(self.segmenter.segment).parameters
 
     def _choose(self, image: np.ndarray, person: int | None, box: Sequence[float] | None,
                 near: tuple[float, float, float, float] | None = None) -> tuple[PosePass, list, int | None]:
@@ -233,8 +240,9 @@ class Frontend:
             if mask is not None:
                 cloth_work, source = work.extract(mask), "mask file"
             else:
+                given = {"reach": reach} if self._takes_reach else {}
                 cloth_work = self.segmenter.segment(work.extract(image), work.to_crop(final.keypoints), final.visibility,
-                                                    person_work, list(classes), reach)
+                                                    person_work, list(classes), **given)
                 source = self.clothing_name
             cloth_crop = _shrink(cloth_work, resolution)
             found = Clothing(work.paste(cloth_work, image.shape[:2]) > 0.5, cloth_crop, boundary_points(cloth_crop), source)
