@@ -160,7 +160,6 @@ def infer_kind(vertices: np.ndarray, binding: GarmentBinding, body: BodyModel) -
     return ("other", ["upper_clothes", "pants"]) if upper else ("pants", ["pants"])
 
 
-
 def torso_reach(vertices: np.ndarray, binding: GarmentBinding, body: BodyModel) -> float:
     """How far down the body the garment's body (not its sleeves) reaches on the rest body, along the
     shoulder-to-hip axis: 0 at the shoulders, 1 at the hips (a crop top ~0.4, a T-shirt ~1.05, a dress

@@ -77,10 +77,11 @@ class PhotoLosses:
         boundary; a photo without clothing (``PhotoTargets.has_clothing``) adds no pairs (0 if no
         photo of the batch has clothing). ``uv``: the garments' projection, if the caller has it;
         ``pairs``: the pairs of an earlier call (its ``"pairs"``) to measure again, not found afresh."""
-        uv = project(self.template + delta, Camera.from_vector(camera)) if uv is None else uv
+        vertices = self.template + delta
+        uv = project(vertices, Camera.from_vector(camera)) if uv is None else uv
         contour = None
         if pairs is None:
-            contour = contour_vertices(self.template + delta, self.faces, self.incidence, camera, self.hem)
+            contour = contour_vertices(vertices, self.faces, self.incidence, camera, self.hem)
             if targets.has_clothing is not None:
                 contour = contour & targets.has_clothing.bool()[:, None]
         return silhouette_loss(uv, contour, targets.boundary, targets.silhouette_valid(), threshold=self.cfg.silhouette_threshold,

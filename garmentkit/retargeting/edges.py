@@ -6,8 +6,8 @@ import torch
 
 class EdgeEnds:
     """The two end vertices of each of a mesh's E edges (E, 2). ``differences`` gathers with
-    ``index_select`` on rows: its backward (``index_add`` on rows) is several times faster on CPU than
-    advanced indexing's (0.4 against 0.55 ms for the dress's 21,060 edges, forward and backward)."""
+    ``index_select`` on rows: forward and backward (``index_add`` on rows) 1.4x faster on CPU than
+    advanced indexing (0.40 against 0.55 ms for the dress's 21,060 edges)."""
 
     def __init__(self, edges: np.ndarray | torch.Tensor) -> None:
         edges = torch.as_tensor(np.asarray(edges), dtype=torch.long)
