@@ -16,9 +16,11 @@ from garmentkit.frontend.grabcut import grabcut
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata-masks"
 #: Photo -> the clothing-mask IoU it must reach: knits (0.000, 0.004, 0.004, 0.125 with the skin model
 #: alone), then long sleeves GrabCut gave to the street beside them (0.64, 0.39, 0.68 when the cut saw
-#: the street) and a man whose shoes joined his jumper once it no longer did (0.82).
+#: the street), a man whose shoes joined his jumper once it no longer did (0.82), and tops over a
+#: skirt of another colour that GrabCut took back from the waist's colour split (0.66, 0.62).
 HARD_GARMENTS = {"ccp_0279": 0.7, "ccp_0847": 0.6, "ccp_0986": 0.6, "ccp_0407": 0.75,
-                 "ccp_0932": 0.8, "ccp_0705": 0.8, "ccp_0260": 0.85, "ccp_0810": 0.9}
+                 "ccp_0932": 0.8, "ccp_0705": 0.8, "ccp_0260": 0.85, "ccp_0810": 0.9,
+                 "ccp_0680": 0.85, "ccp_0967": 0.7}
 
 
 @pytest.mark.slow

@@ -72,6 +72,11 @@ def _same(a: colour.Gaussian, b: colour.Gaussian) -> bool:
     return min(a.distance2(b.mean[None])[0], b.distance2(a.mean[None])[0]) < SAME_COLOUR
 
 
+def _colours_differ(top: colour.Gaussian | None, bottom: colour.Gaussian | None) -> bool:
+    """Whether the main torso and thigh colours are two garments (so the waist is split by colour)."""
+    return top is not None and bottom is not None and not _same(top, bottom)
+
+
 def _best(pixels: np.ndarray, models: list[colour.Gaussian]) -> np.ndarray:
     """Highest log-likelihood of (N, 3) pixels over ``models`` (-inf if there are none)."""
     scores = [m.log_likelihood(pixels) for m in models]
@@ -113,7 +118,7 @@ def _upper_lower(lab: np.ndarray, labels: np.ndarray, along: np.ndarray, cloth: 
     arms, legs, trunk = _groups(labels)
     upper = cloth & (arms | (trunk & (along < 1.0)))
     lower = cloth & (legs | (trunk & (along >= 1.0)))
-    if top is None or bottom is None or _same(top, bottom):
+    if not _colours_differ(top, bottom):
         return upper, lower
     band = cloth & (along > WAIST_BAND[0]) & (along < WAIST_BAND[1])
     pixels = lab[band]
@@ -154,7 +159,8 @@ class SkinClothingSegmenter:
     body at the hip line (moved by colour at the waist). Skin is a colour model seeded from the
     face and hands that must also beat the garment colours sampled on the torso and thighs. That
     first guess is then recut by GrabCut, seeded with the torso (garment) and the face, hands, head
-    and (for an upper-body garment) the legs past ``UPPER_LIMIT`` and the feet (not garment): a brown or beige
+    and (for an upper-body garment) the legs past ``UPPER_LIMIT``, the feet and, where the top and the
+    bottom differ in colour, what the waist's colour split gave the bottom (not garment): a brown or beige
     knit the skin model took for skin comes back with the torso's colours. A garment's ``reach`` keeps
     the torso seed above its hem and, for a top, the trunk and legs well below its hem out (a crop top)."""
 
@@ -194,6 +200,8 @@ class SkinClothingSegmenter:
         else:
             feet = np.isin(labels, FEET)  # the cut sees no street now, and shoes could join the garment's colours
             never |= (legs & (along > UPPER_LIMIT)) | feet
+            if _colours_differ(main[0], main[1]):  # the bottom's own colour is no top: a skirt GrabCut would take back
+                never |= lower & ~core
             if reach is not None:
                 never |= (trunk | legs) & (along > reach + REACH_LIMIT_MARGIN)
             mask = grabcut(rgb, person, _clean(mask, person) if mask.any() else mask, core, never)
