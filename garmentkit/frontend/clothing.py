@@ -38,6 +38,9 @@ UPPER_LIMIT = 1.1
 #: With the garment's ``torso_reach`` known (``GarmentSpec``), the sure-garment seed ends this far above
 #: it (a crop top's bare midriff is no garment seed), and a top never reaches the trunk or legs this far below it.
 REACH_SEED_MARGIN, REACH_LIMIT_MARGIN = 0.1, 0.3
+#: A top's sure background starts where the torso-axis slices (this long) below it are mostly (this share)
+#: of a bottom's other colour (``_bottom_start``).
+BOTTOM_STEP, BOTTOM_SHARE = 0.025, 0.8
 FEET = [PARTS.index("foot_l"), PARTS.index("foot_r")]
 
 
@@ -129,6 +132,21 @@ def _upper_lower(lab: np.ndarray, labels: np.ndarray, along: np.ndarray, cloth: 
     return _keep_attached(upper, cloth & (along < WAIST_BAND[0])), _keep_attached(lower, cloth & (along > WAIST_BAND[1]))
 
 
+def _bottom_start(lab: np.ndarray, along: np.ndarray, region: np.ndarray, top: colour.Gaussian,
+                  bottom: colour.Gaussian) -> float | None:
+    """Where a bottom of another colour begins on the torso axis: the top of the run of
+    ``BOTTOM_STEP`` slices of ``region`` up from ``UPPER_LIMIT`` in which at least ``BOTTOM_SHARE`` of
+    the pixels are likelier the bottom's colour than the top's (None if the lowest slice is not).
+    Whole slices, not pixels: a striped or printed top has pixels of the bottom's colour too."""
+    start = None
+    for high in np.arange(UPPER_LIMIT, WAIST_BAND[0], -BOTTOM_STEP):
+        pixels = lab[region & (along > high - BOTTOM_STEP) & (along <= high)]
+        if len(pixels) < 10 or np.mean(bottom.log_likelihood(pixels) > top.log_likelihood(pixels)) < BOTTOM_SHARE:
+            break
+        start = float(high - BOTTOM_STEP)
+    return start
+
+
 def _keep_attached(mask: np.ndarray, core: np.ndarray) -> np.ndarray:
     """The parts of ``mask`` connected to ``core`` (all of it if ``core`` is empty)."""
     count, labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
@@ -160,7 +178,7 @@ class SkinClothingSegmenter:
     face and hands that must also beat the garment colours sampled on the torso and thighs. That
     first guess is then recut by GrabCut, seeded with the torso (garment) and the face, hands, head
     and (for an upper-body garment) the legs past ``UPPER_LIMIT``, the feet and, where the top and the
-    bottom differ in colour, what the waist's colour split gave the bottom (not garment): a brown or beige
+    bottom differ in colour, the body below where the bottom's colour takes over (not garment): a brown or beige
     knit the skin model took for skin comes back with the torso's colours. A garment's ``reach`` keeps
     the torso seed above its hem and, for a top, the trunk and legs well below its hem out (a crop top)."""
 
@@ -200,8 +218,10 @@ class SkinClothingSegmenter:
         else:
             feet = np.isin(labels, FEET)  # the cut sees no street now, and shoes could join the garment's colours
             never |= (legs & (along > UPPER_LIMIT)) | feet
-            if _colours_differ(main[0], main[1]):  # the bottom's own colour is no top: a skirt GrabCut would take back
-                never |= lower & ~core
+            if _colours_differ(main[0], main[1]):  # a bottom of another colour, which GrabCut would take back
+                start = _bottom_start(lab, along, cloth & (trunk | legs), main[0], main[1])
+                if start is not None:
+                    never |= (trunk | legs) & (along > start) & ~core
             if reach is not None:
                 never |= (trunk | legs) & (along > reach + REACH_LIMIT_MARGIN)
             mask = grabcut(rgb, person, _clean(mask, person) if mask.any() else mask, core, never)
