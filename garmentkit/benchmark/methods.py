@@ -39,8 +39,9 @@ REFINED = "+refine"
 #: alone, in Lab, the feet sure background for a top; the clothing containment 60 / 0.01, not on the contacts;
 #: 8: L_d's pairs found every 4 phase-3 steps, edge differences by ``index_select``; 9: the clothing
 #: segmenter's torso seed ends above the garment's ``torso_reach``, and a top's mask well below it;
-#: 10: a top's clothing mask keeps off a bottom of another colour from where that colour takes over).
-METHODS_VERSION = 10
+#: 10: a top's clothing mask kept off what the waist's colour split gave a bottom of another colour;
+#: 11: ...from the torso-axis slice where that colour takes over).
+METHODS_VERSION = 11
 BODY_FIT_ROWS = ("bodyfit", "bodyfit+clothing")
 UNIVERSAL = "universal"
 #: The truth's row (``SyntheticSource.oracle``): how much error is left when the body and camera are exact.
