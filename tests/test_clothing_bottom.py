@@ -1,0 +1,42 @@
+"""Where a top's clothing mask must stop above a bottom of another colour (``clothing._bottom_start``):
+at the slice of the torso axis where the bottom's colour takes over, not at pixels of that colour in
+a striped or printed top (a rendered T-shirt with black stripes over navy shorts lost its stripes when
+the cut went pixel by pixel)."""
+
+import numpy as np
+import pytest
+
+from garmentkit.frontend import colour
+from garmentkit.frontend.clothing import BOTTOM_STEP, UPPER_LIMIT, _bottom_start
+
+SIZE = 200
+TOP, BOTTOM = (200, 150, 110), (60, 135, 110)  # Lab: a light top, a dark bottom of another colour
+
+
+def _scene(bottom_from: float, stripes: bool) -> tuple[np.ndarray, np.ndarray, colour.Gaussian, colour.Gaussian]:
+    """A body whose torso axis runs down the rows (0.5 at the top row, 1.2 at the bottom): the top's
+    colour down to ``bottom_from``, the bottom's below; ``stripes``: every other column of the top is
+    the bottom's colour. Returns the Lab image, the axis position, the top and bottom colour models."""
+    along = np.repeat(np.linspace(0.5, 1.2, SIZE, dtype=np.float32)[:, None], SIZE, axis=1)
+    lab = np.empty((SIZE, SIZE, 3), np.uint8)
+    lab[:] = TOP
+    if stripes:
+        lab[:, ::2] = BOTTOM
+    lab[along > bottom_from] = BOTTOM
+    noise = np.random.default_rng(0).normal(0, 3, lab.shape)
+    lab = np.clip(lab + noise, 0, 255).astype(np.uint8)
+    top = colour.fit(lab[:, 1::2][along[:, 1::2] < 0.7])  # odd columns: the top's own colour
+    bottom = colour.fit(lab[along > 1.15])
+    return lab, along, top, bottom
+
+
+@pytest.mark.parametrize("stripes", [False, True])
+def test_the_cut_starts_where_the_bottom_s_colour_takes_over(stripes):
+    lab, along, top, bottom = _scene(0.9, stripes)
+    start = _bottom_start(lab, along, np.ones((SIZE, SIZE), bool), top, bottom)
+    assert start == pytest.approx(0.9, abs=BOTTOM_STEP + 0.01)
+
+
+def test_a_top_reaching_past_the_limit_is_not_cut():
+    lab, along, top, bottom = _scene(UPPER_LIMIT + 0.05, stripes=True)
+    assert _bottom_start(lab, along, np.ones((SIZE, SIZE), bool), top, bottom) is None
