@@ -1,23 +1,24 @@
 """Where a top's clothing mask must stop above a bottom of another colour (``clothing._bottom_start``):
 at the slice of the torso axis where the bottom's colour takes over, not at pixels of that colour in
 a striped or printed top (a rendered T-shirt with black stripes over navy shorts lost its stripes when
-the cut went pixel by pixel)."""
+the cut went pixel by pixel); and where a tunic reaching past the hips in its own colour ends
+(``clothing._top_end``: long shirts over dark trousers were cut at the hips)."""
 
 import numpy as np
 import pytest
 
 from garmentkit.frontend import colour
-from garmentkit.frontend.clothing import BOTTOM_STEP, UPPER_LIMIT, _bottom_start
+from garmentkit.frontend.clothing import BOTTOM_STEP, LONG_TOP_LIMIT, UPPER_LIMIT, _bottom_start, _top_end
 
 SIZE = 200
 TOP, BOTTOM = (200, 150, 110), (60, 135, 110)  # Lab: a light top, a dark bottom of another colour
 
 
-def _scene(bottom_from: float, stripes: bool) -> tuple[np.ndarray, np.ndarray, colour.Gaussian, colour.Gaussian]:
-    """A body whose torso axis runs down the rows (0.5 at the top row, 1.2 at the bottom): the top's
-    colour down to ``bottom_from``, the bottom's below; ``stripes``: every other column of the top is
-    the bottom's colour. Returns the Lab image, the axis position, the top and bottom colour models."""
-    along = np.repeat(np.linspace(0.5, 1.2, SIZE, dtype=np.float32)[:, None], SIZE, axis=1)
+def _scene(bottom_from: float, stripes: bool, lowest: float = 1.2) -> tuple[np.ndarray, np.ndarray, colour.Gaussian, colour.Gaussian]:
+    """A body whose torso axis runs down the rows (0.5 at the top row, ``lowest`` at the bottom): the
+    top's colour down to ``bottom_from``, the bottom's below; ``stripes``: every other column of the top
+    is the bottom's colour. Returns the Lab image, the axis position, the top and bottom colour models."""
+    along = np.repeat(np.linspace(0.5, lowest, SIZE, dtype=np.float32)[:, None], SIZE, axis=1)
     lab = np.empty((SIZE, SIZE, 3), np.uint8)
     lab[:] = TOP
     if stripes:
@@ -26,7 +27,7 @@ def _scene(bottom_from: float, stripes: bool) -> tuple[np.ndarray, np.ndarray, c
     noise = np.random.default_rng(0).normal(0, 3, lab.shape)
     lab = np.clip(lab + noise, 0, 255).astype(np.uint8)
     top = colour.fit(lab[:, 1::2][along[:, 1::2] < 0.7])  # odd columns: the top's own colour
-    bottom = colour.fit(lab[along > 1.15])
+    bottom = colour.fit(lab[along > lowest - 0.05])
     return lab, along, top, bottom
 
 
@@ -40,3 +41,17 @@ def test_the_cut_starts_where_the_bottom_s_colour_takes_over(stripes):
 def test_a_top_reaching_past_the_limit_is_not_cut():
     lab, along, top, bottom = _scene(UPPER_LIMIT + 0.05, stripes=True)
     assert _bottom_start(lab, along, np.ones((SIZE, SIZE), bool), top, bottom) is None
+
+
+@pytest.mark.parametrize("bottom_from", [1.35, 1.5])
+def test_a_tunic_ends_where_the_bottom_s_colour_takes_over(bottom_from):
+    lab, along, top, bottom = _scene(bottom_from, stripes=False, lowest=1.8)
+    assert _bottom_start(lab, along, np.ones((SIZE, SIZE), bool), top, bottom) is None
+    assert _top_end(lab, along, np.ones((SIZE, SIZE), bool), top, bottom) == pytest.approx(bottom_from, abs=BOTTOM_STEP + 0.01)
+
+
+def test_a_top_ending_at_the_limit_goes_no_further_and_none_past_the_longest():
+    lab, along, top, bottom = _scene(UPPER_LIMIT, stripes=False, lowest=1.8)
+    assert _top_end(lab, along, np.ones((SIZE, SIZE), bool), top, bottom) == pytest.approx(UPPER_LIMIT)
+    lab, along, top, bottom = _scene(1.78, stripes=False, lowest=1.8)
+    assert _top_end(lab, along, np.ones((SIZE, SIZE), bool), top, bottom) <= LONG_TOP_LIMIT + 1e-6

@@ -41,6 +41,10 @@ REACH_SEED_MARGIN, REACH_LIMIT_MARGIN = 0.1, 0.3
 #: A top's sure background starts where the torso-axis slices (this long) below it are mostly (this share)
 #: of a bottom's other colour (``_bottom_start``).
 BOTTOM_STEP, BOTTOM_SHARE = 0.025, 0.8
+#: Where the bottom's colour has not taken over at ``UPPER_LIMIT`` (a tunic or a long shirt over trousers),
+#: a top goes on down the slices in which less than ``LONG_TOP_SHARE`` of the pixels are likelier the
+#: bottom's colour, to ``LONG_TOP_LIMIT`` at most (``_top_end``).
+LONG_TOP_LIMIT, LONG_TOP_SHARE = 1.6, 0.5
 FEET = [PARTS.index("foot_l"), PARTS.index("foot_r")]
 
 
@@ -147,6 +151,19 @@ def _bottom_start(lab: np.ndarray, along: np.ndarray, region: np.ndarray, top: c
     return start
 
 
+def _top_end(lab: np.ndarray, along: np.ndarray, region: np.ndarray, top: colour.Gaussian, bottom: colour.Gaussian) -> float:
+    """Where a top that reaches past ``UPPER_LIMIT`` in its own colour ends on the torso axis: the
+    bottom of the run of ``BOTTOM_STEP`` slices of ``region`` down from ``UPPER_LIMIT`` in which less
+    than ``LONG_TOP_SHARE`` of the pixels are likelier the bottom's colour (``UPPER_LIMIT`` if the first is not)."""
+    end = UPPER_LIMIT
+    for low in np.arange(UPPER_LIMIT, LONG_TOP_LIMIT, BOTTOM_STEP):
+        pixels = lab[region & (along > low) & (along <= low + BOTTOM_STEP)]
+        if len(pixels) < 10 or np.mean(bottom.log_likelihood(pixels) > top.log_likelihood(pixels)) >= LONG_TOP_SHARE:
+            break
+        end = float(low + BOTTOM_STEP)
+    return end
+
+
 def _keep_attached(mask: np.ndarray, core: np.ndarray) -> np.ndarray:
     """The parts of ``mask`` connected to ``core`` (all of it if ``core`` is empty)."""
     count, labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
@@ -177,7 +194,8 @@ class SkinClothingSegmenter:
     body at the hip line (moved by colour at the waist). Skin is a colour model seeded from the
     face and hands that must also beat the garment colours sampled on the torso and thighs. That
     first guess is then recut by GrabCut, seeded with the torso (garment) and the face, hands, head
-    and (for an upper-body garment) the legs past ``UPPER_LIMIT``, the feet and, where the top and the
+    and (for an upper-body garment) the legs past ``UPPER_LIMIT`` (past where a tunic's own colour ends
+    over a bottom of another colour), the feet and, where the top and the
     bottom differ in colour, the body below where the bottom's colour takes over (not garment): a brown or beige
     knit the skin model took for skin comes back with the torso's colours. A garment's ``reach`` keeps
     the torso seed above its hem and, for a top, the trunk and legs well below its hem out (a crop top)."""
@@ -217,13 +235,18 @@ class SkinClothingSegmenter:
             mask = grabcut(rgb, person, cloth, core, never)
         else:
             feet = np.isin(labels, FEET)  # the cut sees no street now, and shoes could join the garment's colours
-            never |= (legs & (along > UPPER_LIMIT)) | feet
+            never |= feet
+            end = UPPER_LIMIT
             if _colours_differ(main[0], main[1]):  # a bottom of another colour, which GrabCut would take back
                 start = _bottom_start(lab, along, cloth & (trunk | legs), main[0], main[1])
                 if start is not None:
                     never |= (trunk | legs) & (along > start) & ~core
-            if reach is not None:
-                never |= (trunk | legs) & (along > reach + REACH_LIMIT_MARGIN)
+                else:
+                    end = _top_end(lab, along, cloth & (trunk | legs), main[0], main[1])
+            never |= legs & (along > end)
+            if reach is not None:  # a top down to the hips may be worn as a tunic; a short one keeps to its hem
+                limit = reach + REACH_LIMIT_MARGIN
+                never |= (trunk | legs) & (along > (max(limit, end) if limit >= UPPER_LIMIT else limit))
             mask = grabcut(rgb, person, _clean(mask, person) if mask.any() else mask, core, never)
         return _clean(mask, person) if mask.any() else mask
 
