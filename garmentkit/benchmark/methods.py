@@ -40,8 +40,8 @@ REFINED = "+refine"
 #: 8: L_d's pairs found every 4 phase-3 steps, edge differences by ``index_select``; 9: the clothing
 #: segmenter's torso seed ends above the garment's ``torso_reach``, and a top's mask well below it;
 #: 10: a top's clothing mask kept off what the waist's colour split gave a bottom of another colour;
-#: 11: ...from the torso-axis slice where that colour takes over; 12: a
-#: tunic's clothing mask down to where its colour ends).
+#: 11: ...from the torso-axis slice where that colour takes over; 12: a tunic's clothing mask down to
+#: where its colour ends).
 METHODS_VERSION = 12
 BODY_FIT_ROWS = ("bodyfit", "bodyfit+clothing")
 UNIVERSAL = "universal"

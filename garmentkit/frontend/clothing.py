@@ -136,6 +136,14 @@ def _upper_lower(lab: np.ndarray, labels: np.ndarray, along: np.ndarray, cloth: 
     return _keep_attached(upper, cloth & (along < WAIST_BAND[0])), _keep_attached(lower, cloth & (along > WAIST_BAND[1]))
 
 
+def _bottom_share(lab: np.ndarray, along: np.ndarray, slice_: np.ndarray, top: colour.Gaussian,
+                  bottom: colour.Gaussian) -> float | None:
+    """The share of the Lab pixels of one torso-axis slice (mask ``slice_``) likelier the bottom's colour
+    than the top's; None where the slice holds fewer than 10 pixels."""
+    pixels = lab[slice_]
+    return float(np.mean(bottom.log_likelihood(pixels) > top.log_likelihood(pixels))) if len(pixels) >= 10 else None
+
+
 def _bottom_start(lab: np.ndarray, along: np.ndarray, region: np.ndarray, top: colour.Gaussian,
                   bottom: colour.Gaussian) -> float | None:
     """Where a bottom of another colour begins on the torso axis: the top of the run of
@@ -144,8 +152,8 @@ def _bottom_start(lab: np.ndarray, along: np.ndarray, region: np.ndarray, top: c
     Whole slices, not pixels: a striped or printed top has pixels of the bottom's colour too."""
     start = None
     for high in np.arange(UPPER_LIMIT, WAIST_BAND[0], -BOTTOM_STEP):
-        pixels = lab[region & (along > high - BOTTOM_STEP) & (along <= high)]
-        if len(pixels) < 10 or np.mean(bottom.log_likelihood(pixels) > top.log_likelihood(pixels)) < BOTTOM_SHARE:
+        share = _bottom_share(lab, along, region & (along > high - BOTTOM_STEP) & (along <= high), top, bottom)
+        if share is None or share < BOTTOM_SHARE:
             break
         start = float(high - BOTTOM_STEP)
     return start
@@ -157,8 +165,8 @@ def _top_end(lab: np.ndarray, along: np.ndarray, region: np.ndarray, top: colour
     than ``LONG_TOP_SHARE`` of the pixels are likelier the bottom's colour (``UPPER_LIMIT`` if the first is not)."""
     end = UPPER_LIMIT
     for low in np.arange(UPPER_LIMIT, LONG_TOP_LIMIT, BOTTOM_STEP):
-        pixels = lab[region & (along > low) & (along <= low + BOTTOM_STEP)]
-        if len(pixels) < 10 or np.mean(bottom.log_likelihood(pixels) > top.log_likelihood(pixels)) >= LONG_TOP_SHARE:
+        share = _bottom_share(lab, along, region & (along > low) & (along <= low + BOTTOM_STEP), top, bottom)
+        if share is None or share >= LONG_TOP_SHARE:
             break
         end = float(low + BOTTOM_STEP)
     return end
@@ -244,9 +252,11 @@ class SkinClothingSegmenter:
                 else:
                     end = _top_end(lab, along, cloth & (trunk | legs), main[0], main[1])
             never |= legs & (along > end)
-            if reach is not None:  # a top down to the hips may be worn as a tunic; a short one keeps to its hem
+            if reach is not None:
                 limit = reach + REACH_LIMIT_MARGIN
-                never |= (trunk | legs) & (along > (max(limit, end) if limit >= UPPER_LIMIT else limit))
+                if limit >= UPPER_LIMIT:  # a top down to the hips may be worn as a tunic; a short one keeps to its hem
+                    limit = max(limit, end)
+                never |= (trunk | legs) & (along > limit)
             mask = grabcut(rgb, person, _clean(mask, person) if mask.any() else mask, core, never)
         return _clean(mask, person) if mask.any() else mask
 
