@@ -1,6 +1,7 @@
 """The clothing mask on real photos, against people's annotations (``../shared/realdata-masks``):
 the knits the skin-colour model took for skin (brown, beige, gold: IoU 0.00-0.13 before GrabCut)
-are found, so are sleeves as grey as the wall beside them, and a dress is found below the waist."""
+are found, so are sleeves as grey as the wall beside them, a tunic over trousers down to its hem,
+collars above the shoulder line, and a dress below the waist."""
 
 import json
 from pathlib import Path
@@ -11,16 +12,22 @@ import pytest
 
 from garmentkit.api import detect
 from garmentkit.benchmark.annotated import mask_agreement
+from garmentkit.frontend.clothing import NECK_LINE, _axis_position
 from garmentkit.frontend.grabcut import grabcut
 
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata-masks"
 #: Photo -> the clothing-mask IoU it must reach: knits (0.000, 0.004, 0.004, 0.125 with the skin model
 #: alone), then long sleeves GrabCut gave to the street beside them (0.64, 0.39, 0.68 when the cut saw
 #: the street), a man whose shoes joined his jumper once it no longer did (0.82), and tops over a
-#: skirt of another colour that GrabCut took back from the waist's colour split (0.66, 0.62).
+#: skirt of another colour that GrabCut took back from the waist's colour split (0.66, 0.62), and a
+#: blue shirt worn as a tunic over black trousers whose thighs are the shirt's colour (0.63 when the
+#: bottom's colour was read on the thighs alone).
 HARD_GARMENTS = {"ccp_0279": 0.7, "ccp_0847": 0.6, "ccp_0986": 0.6, "ccp_0407": 0.75,
                  "ccp_0932": 0.8, "ccp_0705": 0.8, "ccp_0260": 0.85, "ccp_0810": 0.9,
-                 "ccp_0680": 0.85, "ccp_0967": 0.7}
+                 "ccp_0680": 0.85, "ccp_0967": 0.7, "ccp_0612": 0.8}
+#: Photos whose garment rises above the shoulder line: a turtleneck, shirt collars, a crew neck
+#: (0.78, 0.73, 0.75, 0.83 of it found when the head's part was background from the shoulder line up).
+COLLARS = ("ccp_0389", "ccp_0217", "ccp_0651", "ccp_0815")
 
 
 @pytest.mark.slow
@@ -33,6 +40,21 @@ def test_hard_garments_are_found_on_real_photos(photo):
     agreement = mask_agreement(detection.clothing_mask, truth)
     assert agreement["iou"] >= HARD_GARMENTS[photo], agreement
     assert agreement["precision"] > 0.7, agreement  # found, and not by spilling over the person (0986: 0.75, a skirt of like stripes)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not REALDATA.is_dir(), reason="needs /work/shared/realdata-masks")
+@pytest.mark.parametrize("photo", COLLARS)
+def test_a_collar_above_the_shoulder_line_is_found(photo):
+    garment = json.loads((REALDATA / "labels.json").read_text())[photo]["garment"]
+    detection = detect(REALDATA / f"{photo}.jpg", garment)
+    truth = cv2.imread(str(REALDATA / f"{photo}_garment.png"), cv2.IMREAD_GRAYSCALE) > 0
+    height, width = truth.shape
+    grid = np.mgrid[0:height, 0:width][::-1].transpose(1, 2, 0).astype(np.float32) + 0.5
+    along = _axis_position(detection.keypoints, grid)
+    collar = truth & (along < 0.0) & (along > -NECK_LINE)
+    assert collar.sum() > 1000 and detection.clothing_mask[collar].mean() > 0.95
+    assert detection.clothing_mask[along < -NECK_LINE].sum() < 20  # the head above the line stays out
 
 
 def test_grabcut_follows_colour_from_its_seeds_and_keeps_to_the_person():

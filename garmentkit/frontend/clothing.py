@@ -45,6 +45,13 @@ BOTTOM_STEP, BOTTOM_SHARE = 0.025, 0.8
 #: a top goes on down the slices in which less than ``LONG_TOP_SHARE`` of the pixels are likelier the
 #: bottom's colour, to ``LONG_TOP_LIMIT`` at most (``_top_end``).
 LONG_TOP_LIMIT, LONG_TOP_SHARE = 1.6, 0.5
+#: Where the thighs are in the top's own colour (a tunic over them), the bottom's colour is read on the
+#: shins, between these torso-axis positions.
+SHIN_BAND = (1.9, 2.5)
+#: The head's part of the map is sure background only this far above the shoulder line (torso-axis
+#: units): a collar or a turtleneck rises above it, the chin begins higher (0.3 took blonde hair and
+#: a neck in a top's colour; clothing IoU on realdata-masks 0.838 / 0.841 / 0.838 at 0 / 0.2 / 0.3).
+NECK_LINE = 0.2
 FEET = [PARTS.index("foot_l"), PARTS.index("foot_r")]
 
 
@@ -201,9 +208,10 @@ class SkinClothingSegmenter:
     """Clothing = person minus bare skin, hair, head, hands and feet, split into upper and lower
     body at the hip line (moved by colour at the waist). Skin is a colour model seeded from the
     face and hands that must also beat the garment colours sampled on the torso and thighs. That
-    first guess is then recut by GrabCut, seeded with the torso (garment) and the face, hands, head
-    and (for an upper-body garment) the legs past ``UPPER_LIMIT`` (past where a tunic's own colour ends
-    over a bottom of another colour), the feet and, where the top and the
+    first guess is then recut by GrabCut, seeded with the torso (garment) and the face, hands, the head
+    above ``NECK_LINE`` (a collar rises above the shoulders) and (for an upper-body garment) the legs past
+    ``UPPER_LIMIT`` (past where a tunic's own colour ends over a bottom of another colour, read on the
+    thighs or, where they are in the tunic's colour, on the shins), the feet and, where the top and the
     bottom differ in colour, the body below where the bottom's colour takes over (not garment): a brown or beige
     knit the skin model took for skin comes back with the torso's colours. A garment's ``reach`` keeps
     the torso seed above its hem and, for a top, the trunk and legs well below its hem out (a crop top)."""
@@ -219,7 +227,8 @@ class SkinClothingSegmenter:
         body = person & (arms | legs | trunk)
         seeds = skin.seed_mask(keypoints, visibility, person)
         model = skin.skin_model(lab, seeds)
-        cores = [body & trunk & (along > 0.2) & (along < 0.8), body & legs & (along > 1.3) & (along < 1.9)]
+        cores = [body & trunk & (along > 0.2) & (along < 0.8), body & legs & (along > 1.3) & (along < 1.9),
+                 body & legs & (along > SHIN_BAND[0]) & (along < SHIN_BAND[1])]
         found = [[g for g in colour.clusters(lab[core], 3) if model.chroma_distance2(g.mean[None])[0] > BARE]
                  for core in cores]
         garments = found[0] + found[1]
@@ -238,7 +247,7 @@ class SkinClothingSegmenter:
             core |= body & (along > SKIRT_CORE[0]) & (along < SKIRT_CORE[1])
         core = cv2.erode(core.astype(np.uint8), np.ones((erosion, erosion), np.uint8)) > 0
         seeds[seeds] = model.distance2(lab[seeds]) < SKIN_THRESHOLD  # a hand on the garment is no skin seed
-        never = ~person | seeds | (person & (labels == PARTS.index("head")) & (along < 0.0))
+        never = ~person | seeds | (person & (labels == PARTS.index("head")) & (along < -NECK_LINE))
         if wants_lower:  # a dress: everything the skin model calls clothing, recut
             mask = grabcut(rgb, person, cloth, core, never)
         else:
@@ -251,6 +260,8 @@ class SkinClothingSegmenter:
                     never |= (trunk | legs) & (along > start) & ~core
                 else:
                     end = _top_end(lab, along, cloth & (trunk | legs), main[0], main[1])
+            elif _colours_differ(main[0], main[2]):  # the thighs in the top's colour: a tunic over another bottom
+                end = _top_end(lab, along, cloth & (trunk | legs), main[0], main[2])
             never |= legs & (along > end)
             if reach is not None:
                 limit = reach + REACH_LIMIT_MARGIN
