@@ -2,13 +2,15 @@
 at the slice of the torso axis where the bottom's colour takes over, not at pixels of that colour in
 a striped or printed top (a rendered T-shirt with black stripes over navy shorts lost its stripes when
 the cut went pixel by pixel); and where a tunic reaching past the hips in its own colour ends
-(``clothing._top_end``: long shirts over dark trousers were cut at the hips)."""
+(``clothing._top_end``: long shirts over dark trousers were cut at the hips); and where a bottom of the
+top's main colour in another mix of colours begins (``clothing._pattern_start``: a leopard print under a
+black vest was taken for the vest down to the hips)."""
 
 import numpy as np
 import pytest
 
 from garmentkit.frontend import colour
-from garmentkit.frontend.clothing import BOTTOM_STEP, LONG_TOP_LIMIT, UPPER_LIMIT, _bottom_start, _top_end
+from garmentkit.frontend.clothing import BOTTOM_STEP, LONG_TOP_LIMIT, UPPER_LIMIT, _bottom_start, _pattern_start, _top_end
 
 SIZE = 200
 TOP, BOTTOM = (200, 150, 110), (60, 135, 110)  # Lab: a light top, a dark bottom of another colour
@@ -55,3 +57,31 @@ def test_a_top_ending_at_the_limit_goes_no_further_and_none_past_the_longest():
     assert _top_end(lab, along, np.ones((SIZE, SIZE), bool), top, bottom) == pytest.approx(UPPER_LIMIT)
     lab, along, top, bottom = _scene(1.78, stripes=False, lowest=1.8)
     assert _top_end(lab, along, np.ones((SIZE, SIZE), bool), top, bottom) <= LONG_TOP_LIMIT + 1e-6
+
+
+def _leopard(bottom_from: float, bottom_mix: bool) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], list[colour.Gaussian]]:
+    """A black top (0.5 to ``bottom_from`` on the torso axis) over a bottom whose pixels are half black,
+    a quarter grey and a quarter white at random (``bottom_mix``) or all black. Returns the Lab image,
+    the axis position, the torso's and thighs' sample pixels and the colour clusters of both."""
+    along = np.repeat(np.linspace(0.5, 1.6, SIZE, dtype=np.float32)[:, None], SIZE, axis=1)
+    lab = np.full((SIZE, SIZE, 3), (40, 128, 128), np.uint8)
+    rng = np.random.default_rng(1)
+    if bottom_mix:
+        spot = rng.integers(0, 4, (SIZE, SIZE))
+        lab[(along > bottom_from) & (spot == 0)] = (190, 128, 125)
+        lab[(along > bottom_from) & (spot == 1)] = (120, 129, 123)
+    lab = np.clip(lab + rng.normal(0, 3, lab.shape), 0, 255).astype(np.uint8)
+    samples = [lab[along < 0.8], lab[along > 1.3]]
+    models = colour.clusters(samples[0], 3) + colour.clusters(samples[1], 3)
+    return lab, along, samples, models
+
+
+def test_a_bottom_in_another_mix_of_the_top_s_colour_is_found():
+    lab, along, samples, models = _leopard(0.9, bottom_mix=True)
+    start = _pattern_start(lab, along, np.ones((SIZE, SIZE), bool), samples, models)
+    assert start == pytest.approx(0.9, abs=BOTTOM_STEP + 0.01)
+
+
+def test_one_colour_top_to_toe_has_no_pattern_start():
+    lab, along, samples, models = _leopard(0.9, bottom_mix=False)
+    assert _pattern_start(lab, along, np.ones((SIZE, SIZE), bool), samples, models) is None

@@ -41,8 +41,9 @@ REFINED = "+refine"
 #: segmenter's torso seed ends above the garment's ``torso_reach``, and a top's mask well below it;
 #: 10: a top's clothing mask kept off what the waist's colour split gave a bottom of another colour;
 #: 11: ...from the torso-axis slice where that colour takes over; 12: a tunic's clothing mask down to
-#: where its colour ends; 13: ...read on the shins where the thighs are in its colour; a collar above the shoulder line).
-METHODS_VERSION = 13
+#: where its colour ends; 13: ...read on the shins where the thighs are in its colour; a collar above the
+#: shoulder line; 14: a bottom of the top's main colour in another mix of colours).
+METHODS_VERSION = 14
 BODY_FIT_ROWS = ("bodyfit", "bodyfit+clothing")
 UNIVERSAL = "universal"
 #: The truth's row (``SyntheticSource.oracle``): how much error is left when the body and camera are exact.

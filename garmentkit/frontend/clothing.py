@@ -6,7 +6,7 @@ one (a human parser) as ``register("clothing_segmenter", NAME, factory)`` and se
 ``detect.clothing=NAME``; a user's mask file (``detect --mask``) bypasses the segmenter.
 """
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Protocol
 
 import cv2
@@ -52,6 +52,11 @@ SHIN_BAND = (1.9, 2.5)
 #: units): a collar or a turtleneck rises above it, the chin begins higher (0.3 took blonde hair and
 #: a neck in a top's colour; clothing IoU on realdata-masks 0.838 / 0.841 / 0.838 at 0 / 0.2 / 0.3).
 NECK_LINE = 0.2
+#: A top over a bottom of the same main colour but another mix of colours (a print): the mixes (shares
+#: of the torso's and thighs' colour clusters, summed absolute difference, at most 2) must differ by
+#: ``PALETTE_DIFFER``, and a slice is the bottom's where its mix is nearer the thighs' by ``PALETTE_RATIO``
+#: (``_pattern_start``; looser, a long shirt over shorts and a tucked jumper lost half their length).
+PALETTE_DIFFER, PALETTE_RATIO = 0.8, 0.5
 FEET = [PARTS.index("foot_l"), PARTS.index("foot_r")]
 
 
@@ -143,27 +148,30 @@ def _upper_lower(lab: np.ndarray, labels: np.ndarray, along: np.ndarray, cloth: 
     return _keep_attached(upper, cloth & (along < WAIST_BAND[0])), _keep_attached(lower, cloth & (along > WAIST_BAND[1]))
 
 
-def _bottom_share(lab: np.ndarray, along: np.ndarray, slice_: np.ndarray, top: colour.Gaussian,
-                  bottom: colour.Gaussian) -> float | None:
-    """The share of the Lab pixels of one torso-axis slice (mask ``slice_``) likelier the bottom's colour
-    than the top's; None where the slice holds fewer than 10 pixels."""
-    pixels = lab[slice_]
-    return float(np.mean(bottom.log_likelihood(pixels) > top.log_likelihood(pixels))) if len(pixels) >= 10 else None
+def _share_likelier(pixels: np.ndarray, top: colour.Gaussian, bottom: colour.Gaussian) -> float:
+    """The share of (N, 3) Lab pixels likelier the bottom's colour than the top's."""
+    return float(np.mean(bottom.log_likelihood(pixels) > top.log_likelihood(pixels)))
+
+
+def _bottom_run_start(lab: np.ndarray, along: np.ndarray, region: np.ndarray,
+                      is_bottom: Callable[[np.ndarray], bool]) -> float | None:
+    """The top of the run of ``BOTTOM_STEP`` slices of ``region`` up from ``UPPER_LIMIT`` whose Lab
+    pixels ``is_bottom`` says are a bottom's (None if the lowest slice is not, or holds under 10 pixels)."""
+    start = None
+    for high in np.arange(UPPER_LIMIT, WAIST_BAND[0], -BOTTOM_STEP):
+        pixels = lab[region & (along > high - BOTTOM_STEP) & (along <= high)]
+        if len(pixels) < 10 or not is_bottom(pixels):
+            break
+        start = float(high - BOTTOM_STEP)
+    return start
 
 
 def _bottom_start(lab: np.ndarray, along: np.ndarray, region: np.ndarray, top: colour.Gaussian,
                   bottom: colour.Gaussian) -> float | None:
-    """Where a bottom of another colour begins on the torso axis: the top of the run of
-    ``BOTTOM_STEP`` slices of ``region`` up from ``UPPER_LIMIT`` in which at least ``BOTTOM_SHARE`` of
-    the pixels are likelier the bottom's colour than the top's (None if the lowest slice is not).
-    Whole slices, not pixels: a striped or printed top has pixels of the bottom's colour too."""
-    start = None
-    for high in np.arange(UPPER_LIMIT, WAIST_BAND[0], -BOTTOM_STEP):
-        share = _bottom_share(lab, along, region & (along > high - BOTTOM_STEP) & (along <= high), top, bottom)
-        if share is None or share < BOTTOM_SHARE:
-            break
-        start = float(high - BOTTOM_STEP)
-    return start
+    """Where a bottom of another colour begins on the torso axis: the top of the run of slices up from
+    ``UPPER_LIMIT`` in which at least ``BOTTOM_SHARE`` of the pixels are likelier the bottom's colour
+    than the top's. Whole slices, not pixels: a striped or printed top has pixels of the bottom's colour too."""
+    return _bottom_run_start(lab, along, region, lambda pixels: _share_likelier(pixels, top, bottom) >= BOTTOM_SHARE)
 
 
 def _top_end(lab: np.ndarray, along: np.ndarray, region: np.ndarray, top: colour.Gaussian, bottom: colour.Gaussian) -> float:
@@ -172,11 +180,36 @@ def _top_end(lab: np.ndarray, along: np.ndarray, region: np.ndarray, top: colour
     than ``LONG_TOP_SHARE`` of the pixels are likelier the bottom's colour (``UPPER_LIMIT`` if the first is not)."""
     end = UPPER_LIMIT
     for low in np.arange(UPPER_LIMIT, LONG_TOP_LIMIT, BOTTOM_STEP):
-        share = _bottom_share(lab, along, region & (along > low) & (along <= low + BOTTOM_STEP), top, bottom)
-        if share is None or share >= LONG_TOP_SHARE:
+        pixels = lab[region & (along > low) & (along <= low + BOTTOM_STEP)]
+        if len(pixels) < 10 or _share_likelier(pixels, top, bottom) >= LONG_TOP_SHARE:
             break
         end = float(low + BOTTOM_STEP)
     return end
+
+
+def _palette_shares(pixels: np.ndarray, models: list[colour.Gaussian]) -> np.ndarray:
+    """The share of (N, 3) Lab pixels whose likeliest colour is each of ``models``."""
+    best = np.argmax([m.log_likelihood(pixels) for m in models], axis=0)
+    return np.bincount(best, minlength=len(models)) / max(len(pixels), 1)
+
+
+def _pattern_start(lab: np.ndarray, along: np.ndarray, region: np.ndarray, samples: list[np.ndarray],
+                   models: list[colour.Gaussian]) -> float | None:
+    """Where a bottom whose mix of colours differs from the top's begins (a leopard print under a
+    black vest): the top of the run of slices up from ``UPPER_LIMIT`` whose shares of ``models`` are
+    nearer the thighs' (``samples[1]``, Lab pixels) than the torso's (``samples[0]``) by
+    ``PALETTE_RATIO``; None where the two mixes are alike."""
+    if len(models) < 2 or min(len(s) for s in samples) < 10:
+        return None
+    top, bottom = (_palette_shares(s, models) for s in samples)
+    if np.abs(top - bottom).sum() < PALETTE_DIFFER:
+        return None
+
+    def nearer_the_bottom(pixels: np.ndarray) -> bool:
+        shares = _palette_shares(pixels, models)
+        return bool(np.abs(shares - bottom).sum() < PALETTE_RATIO * np.abs(shares - top).sum())
+
+    return _bottom_run_start(lab, along, region, nearer_the_bottom)
 
 
 def _keep_attached(mask: np.ndarray, core: np.ndarray) -> np.ndarray:
@@ -229,8 +262,8 @@ class SkinClothingSegmenter:
         model = skin.skin_model(lab, seeds)
         cores = [body & trunk & (along > 0.2) & (along < 0.8), body & legs & (along > 1.3) & (along < 1.9),
                  body & legs & (along > SHIN_BAND[0]) & (along < SHIN_BAND[1])]
-        found = [[g for g in colour.clusters(lab[core], 3) if model.chroma_distance2(g.mean[None])[0] > BARE]
-                 for core in cores]
+        palettes = [colour.clusters(lab[core], 3) for core in cores]
+        found = [[g for g in palette if model.chroma_distance2(g.mean[None])[0] > BARE] for palette in palettes]
         garments = found[0] + found[1]
         cloth = body & ~_bare_skin(lab, body, model, garments)
         cloth &= ~_hair(lab, keypoints, labels, grid, along, person, model, garments)
@@ -253,15 +286,17 @@ class SkinClothingSegmenter:
         else:
             feet = np.isin(labels, FEET)  # the cut sees no street now, and shoes could join the garment's colours
             never |= feet
-            end = UPPER_LIMIT
+            end, start, region = UPPER_LIMIT, None, cloth & (trunk | legs)
             if _colours_differ(main[0], main[1]):  # a bottom of another colour, which GrabCut would take back
-                start = _bottom_start(lab, along, cloth & (trunk | legs), main[0], main[1])
-                if start is not None:
-                    never |= (trunk | legs) & (along > start) & ~core
-                else:
-                    end = _top_end(lab, along, cloth & (trunk | legs), main[0], main[1])
+                start = _bottom_start(lab, along, region, main[0], main[1])
+                if start is None:
+                    end = _top_end(lab, along, region, main[0], main[1])
             elif _colours_differ(main[0], main[2]):  # the thighs in the top's colour: a tunic over another bottom
-                end = _top_end(lab, along, cloth & (trunk | legs), main[0], main[2])
+                end = _top_end(lab, along, region, main[0], main[2])
+            else:  # one main colour in other mixes (a leopard print under a black vest): compare the mixes
+                start = _pattern_start(lab, along, region, [lab[cloth & c] for c in cores[:2]], palettes[0] + palettes[1])
+            if start is not None:
+                never |= (trunk | legs) & (along > start) & ~core
             never |= legs & (along > end)
             if reach is not None:
                 limit = reach + REACH_LIMIT_MARGIN
