@@ -3,14 +3,15 @@ at the slice of the torso axis where the bottom's colour takes over, not at pixe
 a striped or printed top (a rendered T-shirt with black stripes over navy shorts lost its stripes when
 the cut went pixel by pixel); and where a tunic reaching past the hips in its own colour ends
 (``clothing._top_end``: long shirts over dark trousers were cut at the hips); and where a bottom of the
-top's main colour in another mix of colours begins (``clothing._pattern_start``: a leopard print under a
-black vest was taken for the vest down to the hips)."""
+top's main colour in another mix of colours begins, or a coat over one ends (``clothing._pattern_bounds``:
+a leopard print under a black vest was taken for the vest down to the hips, a coat over patterned
+trousers was cut at them)."""
 
 import numpy as np
 import pytest
 
 from garmentkit.frontend import colour
-from garmentkit.frontend.clothing import BOTTOM_STEP, LONG_TOP_LIMIT, UPPER_LIMIT, _bottom_start, _pattern_start, _top_end
+from garmentkit.frontend.clothing import BOTTOM_STEP, LONG_TOP_LIMIT, UPPER_LIMIT, _bottom_start, _pattern_bounds, _top_end
 
 SIZE = 200
 TOP, BOTTOM = (200, 150, 110), (60, 135, 110)  # Lab: a light top, a dark bottom of another colour
@@ -71,17 +72,21 @@ def _leopard(bottom_from: float, bottom_mix: bool) -> tuple[np.ndarray, np.ndarr
         lab[(along > bottom_from) & (spot == 0)] = (190, 128, 125)
         lab[(along > bottom_from) & (spot == 1)] = (120, 129, 123)
     lab = np.clip(lab + rng.normal(0, 3, lab.shape), 0, 255).astype(np.uint8)
-    samples = [lab[along < 0.8], lab[along > 1.3]]
+    samples = [lab[along < 0.8], lab[along > max(1.3, bottom_from)]]
     models = colour.clusters(samples[0], 3) + colour.clusters(samples[1], 3)
     return lab, along, samples, models
 
 
-def test_a_bottom_in_another_mix_of_the_top_s_colour_is_found():
-    lab, along, samples, models = _leopard(0.9, bottom_mix=True)
-    start = _pattern_start(lab, along, np.ones((SIZE, SIZE), bool), samples, models)
-    assert start == pytest.approx(0.9, abs=BOTTOM_STEP + 0.01)
+@pytest.mark.parametrize("bottom_from", [0.9, 1.4])
+def test_a_bottom_in_another_mix_of_the_top_s_colour_is_found(bottom_from):
+    lab, along, samples, models = _leopard(bottom_from, bottom_mix=True)
+    start, end = _pattern_bounds(lab, along, np.ones((SIZE, SIZE), bool), samples, models)
+    if bottom_from < UPPER_LIMIT:  # the bottom begins above the hip limit: the top stops there
+        assert start == pytest.approx(bottom_from, abs=BOTTOM_STEP + 0.01) and end == UPPER_LIMIT
+    else:  # a coat reaching past it goes on to where the print begins
+        assert start is None and end == pytest.approx(bottom_from, abs=BOTTOM_STEP + 0.01)
 
 
-def test_one_colour_top_to_toe_has_no_pattern_start():
+def test_one_colour_top_to_toe_has_no_pattern_bounds():
     lab, along, samples, models = _leopard(0.9, bottom_mix=False)
-    assert _pattern_start(lab, along, np.ones((SIZE, SIZE), bool), samples, models) is None
+    assert _pattern_bounds(lab, along, np.ones((SIZE, SIZE), bool), samples, models) == (None, UPPER_LIMIT)

@@ -55,7 +55,7 @@ NECK_LINE = 0.2
 #: A top over a bottom of the same main colour but another mix of colours (a print): the mixes (shares
 #: of the torso's and thighs' colour clusters, summed absolute difference, at most 2) must differ by
 #: ``PALETTE_DIFFER``, and a slice is the bottom's where its mix is nearer the thighs' by ``PALETTE_RATIO``
-#: (``_pattern_start``; looser, a long shirt over shorts and a tucked jumper lost half their length).
+#: (``_pattern_bounds``; looser, a long shirt over shorts and a tucked jumper lost half their length).
 PALETTE_DIFFER, PALETTE_RATIO = 0.8, 0.5
 FEET = [PARTS.index("foot_l"), PARTS.index("foot_r")]
 
@@ -174,17 +174,24 @@ def _bottom_start(lab: np.ndarray, along: np.ndarray, region: np.ndarray, top: c
     return _bottom_run_start(lab, along, region, lambda pixels: _share_likelier(pixels, top, bottom) >= BOTTOM_SHARE)
 
 
-def _top_end(lab: np.ndarray, along: np.ndarray, region: np.ndarray, top: colour.Gaussian, bottom: colour.Gaussian) -> float:
-    """Where a top that reaches past ``UPPER_LIMIT`` in its own colour ends on the torso axis: the
-    bottom of the run of ``BOTTOM_STEP`` slices of ``region`` down from ``UPPER_LIMIT`` in which less
-    than ``LONG_TOP_SHARE`` of the pixels are likelier the bottom's colour (``UPPER_LIMIT`` if the first is not)."""
+def _top_run_end(lab: np.ndarray, along: np.ndarray, region: np.ndarray, is_top: Callable[[np.ndarray], bool]) -> float:
+    """The bottom of the run of ``BOTTOM_STEP`` slices of ``region`` down from ``UPPER_LIMIT`` (to
+    ``LONG_TOP_LIMIT`` at most) whose Lab pixels ``is_top`` says are the top's (``UPPER_LIMIT`` if the
+    first is not, or holds under 10 pixels)."""
     end = UPPER_LIMIT
     for low in np.arange(UPPER_LIMIT, LONG_TOP_LIMIT, BOTTOM_STEP):
         pixels = lab[region & (along > low) & (along <= low + BOTTOM_STEP)]
-        if len(pixels) < 10 or _share_likelier(pixels, top, bottom) >= LONG_TOP_SHARE:
+        if len(pixels) < 10 or not is_top(pixels):
             break
         end = float(low + BOTTOM_STEP)
     return end
+
+
+def _top_end(lab: np.ndarray, along: np.ndarray, region: np.ndarray, top: colour.Gaussian, bottom: colour.Gaussian) -> float:
+    """Where a top that reaches past ``UPPER_LIMIT`` in its own colour ends on the torso axis: the
+    bottom of the run of slices down from ``UPPER_LIMIT`` in which less than ``LONG_TOP_SHARE`` of the
+    pixels are likelier the bottom's colour."""
+    return _top_run_end(lab, along, region, lambda pixels: _share_likelier(pixels, top, bottom) < LONG_TOP_SHARE)
 
 
 def _palette_shares(pixels: np.ndarray, models: list[colour.Gaussian]) -> np.ndarray:
@@ -193,23 +200,28 @@ def _palette_shares(pixels: np.ndarray, models: list[colour.Gaussian]) -> np.nda
     return np.bincount(best, minlength=len(models)) / max(len(pixels), 1)
 
 
-def _pattern_start(lab: np.ndarray, along: np.ndarray, region: np.ndarray, samples: list[np.ndarray],
-                   models: list[colour.Gaussian]) -> float | None:
-    """Where a bottom whose mix of colours differs from the top's begins (a leopard print under a
-    black vest): the top of the run of slices up from ``UPPER_LIMIT`` whose shares of ``models`` are
-    nearer the thighs' (``samples[1]``, Lab pixels) than the torso's (``samples[0]``) by
-    ``PALETTE_RATIO``; None where the two mixes are alike."""
+def _pattern_bounds(lab: np.ndarray, along: np.ndarray, region: np.ndarray, samples: list[np.ndarray],
+                    models: list[colour.Gaussian]) -> tuple[float | None, float]:
+    """A top over a bottom of its main colour in another mix of colours (a leopard print under a
+    black vest, a light coat over patterned trousers): (where the bottom begins, where the top ends).
+    The bottom begins at the top of the run of slices up from ``UPPER_LIMIT`` whose shares of
+    ``models`` are nearer the thighs' (``samples[1]``, Lab pixels) than the torso's (``samples[0]``) by
+    ``PALETTE_RATIO`` (None if the lowest is not); where it does not, the top goes on down the slices
+    nearer the torso's mix. (None, ``UPPER_LIMIT``) where the two mixes are alike."""
     if len(models) < 2 or min(len(s) for s in samples) < 10:
-        return None
+        return None, UPPER_LIMIT
     top, bottom = (_palette_shares(s, models) for s in samples)
     if np.abs(top - bottom).sum() < PALETTE_DIFFER:
-        return None
+        return None, UPPER_LIMIT
 
-    def nearer_the_bottom(pixels: np.ndarray) -> bool:
+    def nearer_the_bottom(pixels: np.ndarray, ratio: float) -> bool:
         shares = _palette_shares(pixels, models)
-        return bool(np.abs(shares - bottom).sum() < PALETTE_RATIO * np.abs(shares - top).sum())
+        return bool(np.abs(shares - bottom).sum() < ratio * np.abs(shares - top).sum())
 
-    return _bottom_run_start(lab, along, region, nearer_the_bottom)
+    start = _bottom_run_start(lab, along, region, lambda pixels: nearer_the_bottom(pixels, PALETTE_RATIO))
+    if start is not None:
+        return start, UPPER_LIMIT
+    return None, _top_run_end(lab, along, region, lambda pixels: not nearer_the_bottom(pixels, 1.0))
 
 
 def _keep_attached(mask: np.ndarray, core: np.ndarray) -> np.ndarray:
@@ -293,8 +305,8 @@ class SkinClothingSegmenter:
                     end = _top_end(lab, along, region, main[0], main[1])
             elif _colours_differ(main[0], main[2]):  # the thighs in the top's colour: a tunic over another bottom
                 end = _top_end(lab, along, region, main[0], main[2])
-            else:  # one main colour in other mixes (a leopard print under a black vest): compare the mixes
-                start = _pattern_start(lab, along, region, [lab[cloth & c] for c in cores[:2]], palettes[0] + palettes[1])
+            else:  # one main colour in other mixes (a leopard print, a coat over a print): compare the mixes
+                start, end = _pattern_bounds(lab, along, region, [lab[cloth & c] for c in cores[:2]], palettes[0] + palettes[1])
             if start is not None:
                 never |= (trunk | legs) & (along > start) & ~core
             never |= legs & (along > end)
