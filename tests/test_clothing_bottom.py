@@ -5,13 +5,15 @@ the cut went pixel by pixel); and where a tunic reaching past the hips in its ow
 (``clothing._top_end``: long shirts over dark trousers were cut at the hips); and where a bottom of the
 top's main colour in another mix of colours begins, or a coat over one ends (``clothing._pattern_bounds``:
 a leopard print under a black vest was taken for the vest down to the hips, a coat over patterned
-trousers was cut at them)."""
+trousers was cut at them); and where a belt ends a top over a bottom of its own palette
+(``clothing._belt_start``: a checked top over a checked skirt ran down to the hips)."""
 
 import numpy as np
 import pytest
 
 from garmentkit.frontend import colour
-from garmentkit.frontend.clothing import BOTTOM_STEP, LONG_TOP_LIMIT, UPPER_LIMIT, _bottom_start, _pattern_bounds, _top_end
+from garmentkit.frontend import skin
+from garmentkit.frontend.clothing import BOTTOM_STEP, LONG_TOP_LIMIT, UPPER_LIMIT, _belt_start, _bottom_start, _pattern_bounds, _top_end
 
 SIZE = 200
 TOP, BOTTOM = (200, 150, 110), (60, 135, 110)  # Lab: a light top, a dark bottom of another colour
@@ -90,3 +92,22 @@ def test_a_bottom_in_another_mix_of_the_top_s_colour_is_found(bottom_from):
 def test_one_colour_top_to_toe_has_no_pattern_bounds():
     lab, along, samples, models = _leopard(0.9, bottom_mix=False)
     assert _pattern_bounds(lab, along, np.ones((SIZE, SIZE), bool), samples, models) == (None, UPPER_LIMIT)
+
+
+@pytest.mark.parametrize("band, found", [((200, 135, 185), True), (tuple(skin.PRIOR.mean.astype(int)), False), (None, False)])
+def test_a_belt_ends_a_top_over_a_bottom_of_its_own_palette(band, found):
+    """A black-and-white check top to toe with a band at 0.55-0.6 of the torso axis: a yellow belt is
+    found at its top; a band of skin (a forearm across the waist) and no band are not belts."""
+    along = np.repeat(np.linspace(0.3, 1.3, SIZE, dtype=np.float32)[:, None], SIZE, axis=1)
+    check = (np.arange(SIZE)[:, None] // 6 + np.arange(SIZE)[None] // 6) % 2 == 0
+    lab = np.where(check[..., None], np.uint8(230), np.uint8(25)).repeat(3, axis=2)
+    lab[..., 1:] = 128
+    if band is not None:
+        lab[(along > 0.55) & (along <= 0.6)] = band
+    lab = np.clip(lab + np.random.default_rng(2).normal(0, 3, lab.shape), 0, 255).astype(np.uint8)
+    models = colour.clusters(lab[along < 0.5], 3) + colour.clusters(lab[along > 0.7], 3)
+    start = _belt_start(lab, along, np.ones((SIZE, SIZE), bool), models, skin.PRIOR)
+    if found:
+        assert start == pytest.approx(0.55, abs=BOTTOM_STEP + 0.01)
+    else:
+        assert start is None

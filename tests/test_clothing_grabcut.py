@@ -21,10 +21,13 @@ REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata-masks"
 #: the street), a man whose shoes joined his jumper once it no longer did (0.82), and tops over a
 #: skirt of another colour that GrabCut took back from the waist's colour split (0.66, 0.62), and a
 #: blue shirt worn as a tunic over black trousers whose thighs are the shirt's colour (0.63 when the
-#: bottom's colour was read on the thighs alone).
+#: bottom's colour was read on the thighs alone), a black vest over leopard trousers and a light coat
+#: over patterned ones (0.73, 0.80 before the colour mixes were compared), and a checked top over a
+#: checked skirt below a yellow belt (0.48 before the belt ended it).
 HARD_GARMENTS = {"ccp_0279": 0.7, "ccp_0847": 0.6, "ccp_0986": 0.6, "ccp_0407": 0.75,
                  "ccp_0932": 0.8, "ccp_0705": 0.8, "ccp_0260": 0.85, "ccp_0810": 0.9,
-                 "ccp_0680": 0.85, "ccp_0967": 0.7, "ccp_0612": 0.8}
+                 "ccp_0680": 0.85, "ccp_0967": 0.7, "ccp_0612": 0.8, "ccp_0570": 0.9,
+                 "ccp_0717": 0.9, "ccp_0441": 0.8}
 #: Photos whose garment rises above the shoulder line: a turtleneck, shirt collars, a crew neck
 #: (0.78, 0.73, 0.75, 0.83 of it found when the head's part was background from the shoulder line up).
 COLLARS = ("ccp_0389", "ccp_0217", "ccp_0651", "ccp_0815")

@@ -57,6 +57,10 @@ NECK_LINE = 0.2
 #: ``PALETTE_DIFFER``, and a slice is the bottom's where its mix is nearer the thighs' by ``PALETTE_RATIO``
 #: (``_pattern_bounds``; looser, a long shirt over shorts and a tucked jumper lost half their length).
 PALETTE_DIFFER, PALETTE_RATIO = 0.8, 0.5
+#: Where top and bottom share their colours (a checked top over a checked skirt), a belt ends the top: the
+#: first torso-axis slice from ``BELT_FROM`` down to ``UPPER_LIMIT`` in which more than ``BELT_SHARE`` of
+#: the torso's pixels are unlike every torso and thigh colour cluster and unlike skin (``_belt_start``).
+BELT_FROM, BELT_SHARE = 0.45, 0.5
 FEET = [PARTS.index("foot_l"), PARTS.index("foot_r")]
 
 
@@ -224,6 +228,21 @@ def _pattern_bounds(lab: np.ndarray, along: np.ndarray, region: np.ndarray, samp
     return None, _top_run_end(lab, along, region, lambda pixels: not nearer_the_bottom(pixels, 1.0))
 
 
+def _belt_start(lab: np.ndarray, along: np.ndarray, region: np.ndarray, models: list[colour.Gaussian],
+                skin_model: colour.Gaussian) -> float | None:
+    """The top of the first ``BOTTOM_STEP`` slice of ``region`` from ``BELT_FROM`` down to ``UPPER_LIMIT``
+    in which more than ``BELT_SHARE`` of the Lab pixels are further than ``SKIN_THRESHOLD`` from every
+    one of ``models`` and from the skin: a belt between a top and a bottom of one palette (None if none)."""
+    for high in np.arange(BELT_FROM, UPPER_LIMIT, BOTTOM_STEP):
+        pixels = lab[region & (along > high) & (along <= high + BOTTOM_STEP)]
+        if len(pixels) < 10:
+            continue
+        unlike = np.min([m.distance2(pixels) for m in models], axis=0) > SKIN_THRESHOLD
+        if np.mean(unlike & (skin_model.distance2(pixels) > SKIN_THRESHOLD)) > BELT_SHARE:
+            return float(high)
+    return None
+
+
 def _keep_attached(mask: np.ndarray, core: np.ndarray) -> np.ndarray:
     """The parts of ``mask`` connected to ``core`` (all of it if ``core`` is empty)."""
     count, labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
@@ -307,6 +326,10 @@ class SkinClothingSegmenter:
                 end = _top_end(lab, along, region, main[0], main[2])
             else:  # one main colour in other mixes (a leopard print, a coat over a print): compare the mixes
                 start, end = _pattern_bounds(lab, along, region, [lab[cloth & c] for c in cores[:2]], palettes[0] + palettes[1])
+                if start is None and end == UPPER_LIMIT and palettes[0] + palettes[1]:  # one palette: look for a belt
+                    start = _belt_start(lab, along, body & trunk, palettes[0] + palettes[1], model)
+                    if start is not None:  # the sure-garment seed ends at the belt too
+                        core &= along <= start
             if start is not None:
                 never |= (trunk | legs) & (along > start) & ~core
             never |= legs & (along > end)
