@@ -276,7 +276,8 @@ class SkinClothingSegmenter:
     above ``NECK_LINE`` (a collar rises above the shoulders) and (for an upper-body garment) the legs past
     ``UPPER_LIMIT`` (past where a tunic's own colour ends over a bottom of another colour, read on the
     thighs or, where they are in the tunic's colour, on the shins), the feet and, where the top and the
-    bottom differ in colour, the body below where the bottom's colour takes over (not garment): a brown or beige
+    bottom differ in colour (or, with one main colour, in their mix of colours), the body below where the
+    bottom's colour takes over, or below a belt between the two (not garment): a brown or beige
     knit the skin model took for skin comes back with the torso's colours. A garment's ``reach`` keeps
     the torso seed above its hem and, for a top, the trunk and legs well below its hem out (a crop top)."""
 
