@@ -62,10 +62,11 @@ def test_a_top_ending_at_the_limit_goes_no_further_and_none_past_the_longest():
     assert _top_end(lab, along, np.ones((SIZE, SIZE), bool), top, bottom) <= LONG_TOP_LIMIT + 1e-6
 
 
-def _leopard(bottom_from: float, bottom_mix: bool) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], list[colour.Gaussian]]:
+def _leopard(bottom_from: float, bottom_mix: bool) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], list[colour.Gaussian], int]:
     """A black top (0.5 to ``bottom_from`` on the torso axis) over a bottom whose pixels are half black,
     a quarter grey and a quarter white at random (``bottom_mix``) or all black. Returns the Lab image,
-    the axis position, the torso's and thighs' sample pixels and the colour clusters of both."""
+    the axis position, the torso's and thighs' sample pixels, the colour clusters of both and how many
+    are the torso's."""
     along = np.repeat(np.linspace(0.5, 1.6, SIZE, dtype=np.float32)[:, None], SIZE, axis=1)
     lab = np.full((SIZE, SIZE, 3), (40, 128, 128), np.uint8)
     rng = np.random.default_rng(1)
@@ -75,14 +76,14 @@ def _leopard(bottom_from: float, bottom_mix: bool) -> tuple[np.ndarray, np.ndarr
         lab[(along > bottom_from) & (spot == 1)] = (120, 129, 123)
     lab = np.clip(lab + rng.normal(0, 3, lab.shape), 0, 255).astype(np.uint8)
     samples = [lab[along < 0.8], lab[along > max(1.3, bottom_from)]]
-    models = colour.clusters(samples[0], 3) + colour.clusters(samples[1], 3)
-    return lab, along, samples, models
+    torso = colour.clusters(samples[0], 3)
+    return lab, along, samples, torso + colour.clusters(samples[1], 3), len(torso)
 
 
 @pytest.mark.parametrize("bottom_from", [0.9, 1.4])
 def test_a_bottom_in_another_mix_of_the_top_s_colour_is_found(bottom_from):
-    lab, along, samples, models = _leopard(bottom_from, bottom_mix=True)
-    start, end = _pattern_bounds(lab, along, np.ones((SIZE, SIZE), bool), samples, models)
+    lab, along, samples, models, torso_count = _leopard(bottom_from, bottom_mix=True)
+    start, end = _pattern_bounds(lab, along, np.ones((SIZE, SIZE), bool), samples, models, torso_count)
     if bottom_from < UPPER_LIMIT:  # the bottom begins above the hip limit: the top stops there
         assert start == pytest.approx(bottom_from, abs=BOTTOM_STEP + 0.01) and end == UPPER_LIMIT
     else:  # a coat reaching past it goes on to where the print begins
@@ -90,8 +91,22 @@ def test_a_bottom_in_another_mix_of_the_top_s_colour_is_found(bottom_from):
 
 
 def test_one_colour_top_to_toe_has_no_pattern_bounds():
-    lab, along, samples, models = _leopard(0.9, bottom_mix=False)
-    assert _pattern_bounds(lab, along, np.ones((SIZE, SIZE), bool), samples, models) == (None, UPPER_LIMIT)
+    lab, along, samples, models, torso_count = _leopard(0.9, bottom_mix=False)
+    assert _pattern_bounds(lab, along, np.ones((SIZE, SIZE), bool), samples, models, torso_count) == (None, UPPER_LIMIT)
+
+
+def test_hair_on_a_one_colour_dress_is_no_pattern():
+    """A navy dress seen from behind, brown hair over its upper back: the torso's mix (navy and brown)
+    differs from the thighs' (navy alone), but the thighs bring no colour of their own, so the dress is
+    not cut where the hair ends (it was, at the waist, on a photo of ``realdata-train``)."""
+    along = np.repeat(np.linspace(0.5, 1.6, SIZE, dtype=np.float32)[:, None], SIZE, axis=1)
+    lab = np.full((SIZE, SIZE, 3), (45, 132, 118), np.uint8)
+    lab[(along < 0.8) & (np.arange(SIZE)[None] < SIZE // 2)] = (90, 140, 150)  # hair over half the upper back
+    lab = np.clip(lab + np.random.default_rng(3).normal(0, 3, lab.shape), 0, 255).astype(np.uint8)
+    samples = [lab[along < 0.8], lab[along > 1.3]]
+    torso = colour.clusters(samples[0], 3)
+    models = torso + colour.clusters(samples[1], 3)
+    assert _pattern_bounds(lab, along, np.ones((SIZE, SIZE), bool), samples, models, len(torso)) == (None, UPPER_LIMIT)
 
 
 @pytest.mark.parametrize("band, found", [((200, 135, 185), True), (tuple(skin.PRIOR.mean.astype(int)), False), (None, False)])

@@ -16,6 +16,7 @@ from garmentkit.frontend.clothing import NECK_LINE, _axis_position
 from garmentkit.frontend.grabcut import grabcut
 
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata-masks"
+TRAIN_PHOTOS = REALDATA.parent / "realdata-train" / "images"
 #: Photo -> the clothing-mask IoU it must reach: knits (0.000, 0.004, 0.004, 0.125 with the skin model
 #: alone), then long sleeves GrabCut gave to the street beside them (0.64, 0.39, 0.68 when the cut saw
 #: the street), a man whose shoes joined his jumper once it no longer did (0.82), and tops over a
@@ -58,6 +59,28 @@ def test_a_collar_above_the_shoulder_line_is_found(photo):
     collar = truth & (along < 0.0) & (along > -NECK_LINE)
     assert collar.sum() > 1000 and detection.clothing_mask[collar].mean() > 0.95
     assert detection.clothing_mask[along < -NECK_LINE].sum() < 20  # the head above the line stays out
+
+
+#: Unannotated photos (``realdata-train``) where a rule made for another photo misfired: a black tank top over
+#: black shorts ran down the shorts to bare shins (the tunic rule, before it asked for clothed shins), and a
+#: navy dress seen from behind, a black studded one, were cut at the waist (the colour-mix rule, before it
+#: asked the thighs for a colour of their own). Photo -> how far down the torso axis the mask must reach
+#: (on the trunk) and may reach (on the legs).
+MISFIRES = {"4dhumans_pexels-anete-lusina-4793258": (0.9, 1.3), "musepose_ubc_91BjuE6irxS_f0200_back": (1.05, 9.0),
+            "ootd_dresscode_053228_0": (1.05, 9.0)}
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not TRAIN_PHOTOS.is_dir(), reason="needs /work/shared/realdata-train")
+@pytest.mark.parametrize("photo", sorted(MISFIRES))
+def test_a_top_s_mask_ends_where_the_photo_says(photo):
+    detection = detect(next(TRAIN_PHOTOS.glob(f"{photo}.*")), "tshirt")
+    height, width = detection.clothing_mask.shape
+    grid = np.mgrid[0:height, 0:width][::-1].transpose(1, 2, 0).astype(np.float32) + 0.5
+    along = _axis_position(detection.keypoints, grid)[detection.clothing_mask]
+    reaches, may_reach = MISFIRES[photo]
+    assert np.quantile(along, 0.99) > reaches
+    assert np.quantile(along, 0.99) < may_reach
 
 
 def test_grabcut_follows_colour_from_its_seeds_and_keeps_to_the_person():

@@ -43,8 +43,9 @@ REFINED = "+refine"
 #: 11: ...from the torso-axis slice where that colour takes over; 12: a tunic's clothing mask down to
 #: where its colour ends; 13: ...read on the shins where the thighs are in its colour; a collar above the
 #: shoulder line; 14: a bottom of the top's main colour in another mix of colours; 15: ...or a coat over one;
-#: 16: a belt ends a top over a bottom of its own palette).
-METHODS_VERSION = 16
+#: 16: a belt ends a top over a bottom of its own palette; 17: the shins read only where clothed, and the mix
+#: rule only where the thighs bring a colour of their own).
+METHODS_VERSION = 17
 BODY_FIT_ROWS = ("bodyfit", "bodyfit+clothing")
 UNIVERSAL = "universal"
 #: The truth's row (``SyntheticSource.oracle``): how much error is left when the body and camera are exact.

@@ -46,8 +46,9 @@ BOTTOM_STEP, BOTTOM_SHARE = 0.025, 0.8
 #: bottom's colour, to ``LONG_TOP_LIMIT`` at most (``_top_end``).
 LONG_TOP_LIMIT, LONG_TOP_SHARE = 1.6, 0.5
 #: Where the thighs are in the top's own colour (a tunic over them), the bottom's colour is read on the
-#: shins, between these torso-axis positions.
-SHIN_BAND = (1.9, 2.5)
+#: shins, between these torso-axis positions, if at least ``SHIN_CLOTHED`` of them is clothing (bare
+#: shins under shorts of a tank top's colour: 0.89 bare, the tunic ran down the shorts; trousers: 0.10).
+SHIN_BAND, SHIN_CLOTHED = (1.9, 2.5), 0.5
 #: The head's part of the map is sure background only this far above the shoulder line (torso-axis
 #: units): a collar or a turtleneck rises above it, the chin begins higher (0.3 took blonde hair and
 #: a neck in a top's colour; clothing IoU on realdata-masks 0.838 / 0.841 / 0.838 at 0 / 0.2 / 0.3).
@@ -57,6 +58,10 @@ NECK_LINE = 0.2
 #: ``PALETTE_DIFFER``, and a slice is the bottom's where its mix is nearer the thighs' by ``PALETTE_RATIO``
 #: (``_pattern_bounds``; looser, a long shirt over shorts and a tucked jumper lost half their length).
 PALETTE_DIFFER, PALETTE_RATIO = 0.8, 0.5
+#: ...and at least this share of the thighs' pixels must be of a colour the torso has not (a leopard's grey
+#: and white under a black vest); without it hair on a navy dress's back, or studs on a black one, ended the
+#: dress at the waist (photos of ``realdata-train``, not tuned on; 0.15 to 0.3 all alike on the annotated set).
+NOVEL_SHARE = 0.25
 #: Where top and bottom share their colours (a checked top over a checked skirt), a belt ends the top: the
 #: first torso-axis slice from ``BELT_FROM`` down to ``UPPER_LIMIT`` in which more than ``BELT_SHARE`` of
 #: the torso's pixels are unlike every torso and thigh colour cluster and unlike skin (``_belt_start``).
@@ -205,17 +210,22 @@ def _palette_shares(pixels: np.ndarray, models: list[colour.Gaussian]) -> np.nda
 
 
 def _pattern_bounds(lab: np.ndarray, along: np.ndarray, region: np.ndarray, samples: list[np.ndarray],
-                    models: list[colour.Gaussian]) -> tuple[float | None, float]:
+                    models: list[colour.Gaussian], torso_count: int) -> tuple[float | None, float]:
     """A top over a bottom of its main colour in another mix of colours (a leopard print under a
     black vest, a light coat over patterned trousers): (where the bottom begins, where the top ends).
     The bottom begins at the top of the run of slices up from ``UPPER_LIMIT`` whose shares of
     ``models`` are nearer the thighs' (``samples[1]``, Lab pixels) than the torso's (``samples[0]``) by
     ``PALETTE_RATIO`` (None if the lowest is not); where it does not, the top goes on down the slices
-    nearer the torso's mix. (None, ``UPPER_LIMIT``) where the two mixes are alike."""
+    nearer the torso's mix. ``models``: the torso's ``torso_count`` clusters, then the thighs'. (None,
+    ``UPPER_LIMIT``) where the two mixes are alike, or where under ``NOVEL_SHARE`` of the thighs' pixels are
+    of a colour the torso has not."""
     if len(models) < 2 or min(len(s) for s in samples) < 10:
         return None, UPPER_LIMIT
     top, bottom = (_palette_shares(s, models) for s in samples)
     if np.abs(top - bottom).sum() < PALETTE_DIFFER:
+        return None, UPPER_LIMIT
+    novel = np.array([i >= torso_count and not any(_same(m, t) for t in models[:torso_count]) for i, m in enumerate(models)])
+    if bottom[novel].sum() < NOVEL_SHARE:  # the thighs bring no colour of their own: hair or a stud on a one-colour dress
         return None, UPPER_LIMIT
 
     def nearer_the_bottom(pixels: np.ndarray, ratio: float) -> bool:
@@ -323,10 +333,12 @@ class SkinClothingSegmenter:
                 start = _bottom_start(lab, along, region, main[0], main[1])
                 if start is None:
                     end = _top_end(lab, along, region, main[0], main[1])
-            elif _colours_differ(main[0], main[2]):  # the thighs in the top's colour: a tunic over another bottom
+            elif _colours_differ(main[0], main[2]) and (cloth & cores[2]).sum() >= SHIN_CLOTHED * cores[2].sum():
+                # the thighs in the top's colour and the shins clothed in another: a tunic over trousers
                 end = _top_end(lab, along, region, main[0], main[2])
             else:  # one main colour in other mixes (a leopard print, a coat over a print): compare the mixes
-                start, end = _pattern_bounds(lab, along, region, [lab[cloth & c] for c in cores[:2]], palettes[0] + palettes[1])
+                start, end = _pattern_bounds(lab, along, region, [lab[cloth & c] for c in cores[:2]], palettes[0] + palettes[1],
+                                             len(palettes[0]))
                 if start is None and end == UPPER_LIMIT and palettes[0] + palettes[1]:  # one palette: look for a belt
                     start = _belt_start(lab, along, body & trunk, palettes[0] + palettes[1], model)
                     if start is not None:  # the sure-garment seed ends at the belt too
