@@ -12,7 +12,7 @@ import pytest
 
 from garmentkit.api import detect
 from garmentkit.benchmark.annotated import mask_agreement
-from garmentkit.frontend.clothing import NECK_LINE, _axis_position
+from garmentkit.frontend.clothing import NECK_LINE, _axis_position, _pixel_centres
 from garmentkit.frontend.grabcut import grabcut
 
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata-masks"
@@ -53,9 +53,7 @@ def test_a_collar_above_the_shoulder_line_is_found(photo):
     garment = json.loads((REALDATA / "labels.json").read_text())[photo]["garment"]
     detection = detect(REALDATA / f"{photo}.jpg", garment)
     truth = cv2.imread(str(REALDATA / f"{photo}_garment.png"), cv2.IMREAD_GRAYSCALE) > 0
-    height, width = truth.shape
-    grid = np.mgrid[0:height, 0:width][::-1].transpose(1, 2, 0).astype(np.float32) + 0.5
-    along = _axis_position(detection.keypoints, grid)
+    along = _axis_position(detection.keypoints, _pixel_centres(*truth.shape))
     collar = truth & (along < 0.0) & (along > -NECK_LINE)
     assert collar.sum() > 1000 and detection.clothing_mask[collar].mean() > 0.95
     assert detection.clothing_mask[along < -NECK_LINE].sum() < 20  # the head above the line stays out
@@ -64,8 +62,8 @@ def test_a_collar_above_the_shoulder_line_is_found(photo):
 #: Unannotated photos (``realdata-train``) where a rule made for another photo misfired: a black tank top over
 #: black shorts ran down the shorts to bare shins (the tunic rule, before it asked for clothed shins), and a
 #: navy dress seen from behind, a black studded one, were cut at the waist (the colour-mix rule, before it
-#: asked the thighs for a colour of their own). Photo -> how far down the torso axis the mask must reach
-#: (on the trunk) and may reach (on the legs).
+#: asked the thighs for a colour of their own). Photo -> the bounds (lower, upper) of how far down the
+#: torso axis the mask reaches (its 99th percentile).
 MISFIRES = {"4dhumans_pexels-anete-lusina-4793258": (0.9, 1.3), "musepose_ubc_91BjuE6irxS_f0200_back": (1.05, 9.0),
             "ootd_dresscode_053228_0": (1.05, 9.0)}
 
@@ -75,9 +73,7 @@ MISFIRES = {"4dhumans_pexels-anete-lusina-4793258": (0.9, 1.3), "musepose_ubc_91
 @pytest.mark.parametrize("photo", sorted(MISFIRES))
 def test_a_top_s_mask_ends_where_the_photo_says(photo):
     detection = detect(next(TRAIN_PHOTOS.glob(f"{photo}.*")), "tshirt")
-    height, width = detection.clothing_mask.shape
-    grid = np.mgrid[0:height, 0:width][::-1].transpose(1, 2, 0).astype(np.float32) + 0.5
-    along = _axis_position(detection.keypoints, grid)[detection.clothing_mask]
+    along = _axis_position(detection.keypoints, _pixel_centres(*detection.clothing_mask.shape))[detection.clothing_mask]
     reaches, may_reach = MISFIRES[photo]
     assert np.quantile(along, 0.99) > reaches
     assert np.quantile(along, 0.99) < may_reach

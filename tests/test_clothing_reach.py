@@ -10,7 +10,7 @@ import pytest
 from garmentkit.api import detect
 from garmentkit.components import load_body_model, load_garment
 from garmentkit.frontend import clothing
-from garmentkit.frontend.clothing import REACH_LIMIT_MARGIN, SkinClothingSegmenter, _axis_position, _groups
+from garmentkit.frontend.clothing import REACH_LIMIT_MARGIN, SkinClothingSegmenter, _axis_position, _groups, _pixel_centres
 from garmentkit.frontend.parts import part_map
 from garmentkit.garment.derive import torso_reach
 
@@ -40,8 +40,7 @@ def test_the_front_end_hands_the_garment_s_reach_to_the_segmenter(inputs):
 def test_a_short_top_keeps_off_the_body_below_its_hem(inputs):
     args = [inputs[k] for k in ("rgb", "keypoints", "visibility", "person", "classes")]
     size = inputs["person"].shape[0]
-    grid = np.mgrid[0:size, 0:size][::-1].transpose(1, 2, 0).astype(np.float32) + 0.5
-    along = _axis_position(inputs["keypoints"], grid)
+    along = _axis_position(inputs["keypoints"], _pixel_centres(size, size))
     short, unknown = (SkinClothingSegmenter().segment(*args, reach) for reach in (0.4, None))
     _, legs, trunk = _groups(part_map(inputs["keypoints"], size))
     below = (trunk | legs) & (along > 0.4 + REACH_LIMIT_MARGIN + 0.05)  # past the limit (the sleeves may go on)

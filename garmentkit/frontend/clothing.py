@@ -79,6 +79,11 @@ class ClothingSegmenter(Protocol):
         far down the torso the garment goes (``GarmentSpec.torso_reach``: 0 shoulders, 1 hips), if known."""
 
 
+def _pixel_centres(height: int, width: int) -> np.ndarray:
+    """(height, width, 2) float32 (x, y) of every pixel's centre."""
+    return np.mgrid[0:height, 0:width][::-1].transpose(1, 2, 0).astype(np.float32) + 0.5
+
+
 def _axis_position(keypoints: np.ndarray, xy: np.ndarray) -> np.ndarray:
     """Position of pixel coordinates (..., 2) along the torso axis (0 at the shoulders, 1 at the hips)."""
     shoulders, hips = torso_axis(keypoints)
@@ -296,7 +301,7 @@ class SkinClothingSegmenter:
         size = person.shape[0]
         lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB)
         labels = part_map(keypoints, size)
-        grid = np.mgrid[0:size, 0:size][::-1].transpose(1, 2, 0).astype(np.float32) + 0.5
+        grid = _pixel_centres(size, size)
         along = _axis_position(keypoints, grid)
         arms, legs, trunk = _groups(labels)
         body = person & (arms | legs | trunk)
@@ -337,10 +342,10 @@ class SkinClothingSegmenter:
                 # the thighs in the top's colour and the shins clothed in another: a tunic over trousers
                 end = _top_end(lab, along, region, main[0], main[2])
             else:  # one main colour in other mixes (a leopard print, a coat over a print): compare the mixes
-                start, end = _pattern_bounds(lab, along, region, [lab[cloth & c] for c in cores[:2]], palettes[0] + palettes[1],
-                                             len(palettes[0]))
-                if start is None and end == UPPER_LIMIT and palettes[0] + palettes[1]:  # one palette: look for a belt
-                    start = _belt_start(lab, along, body & trunk, palettes[0] + palettes[1], model)
+                mixes = palettes[0] + palettes[1]
+                start, end = _pattern_bounds(lab, along, region, [lab[cloth & c] for c in cores[:2]], mixes, len(palettes[0]))
+                if start is None and end == UPPER_LIMIT and mixes:  # one palette: look for a belt
+                    start = _belt_start(lab, along, body & trunk, mixes, model)
                     if start is not None:  # the sure-garment seed ends at the belt too
                         core &= along <= start
             if start is not None:
