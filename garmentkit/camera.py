@@ -45,6 +45,16 @@ def rotation_matrix(euler: torch.Tensor) -> torch.Tensor:
     return torch.stack(rows, dim=-1).unflatten(-1, (3, 3))
 
 
+def euler_of(rotation: torch.Tensor) -> torch.Tensor:
+    """(B, 3) yaw, pitch, roll whose ``rotation_matrix`` is the (B, 3, 3) canonical-to-camera
+    rotation given (pitch within (-90, 90) degrees)."""
+    depth, right, down = rotation[:, 2], rotation[:, 0], rotation[:, 1]
+    yaw = torch.atan2(depth[:, 0], depth[:, 1])
+    pitch = torch.asin((-depth[:, 2]).clamp(-1.0, 1.0))
+    roll = torch.atan2(right[:, 2], -down[:, 2])
+    return torch.stack([yaw, pitch, roll], dim=-1)
+
+
 def to_camera(points: torch.Tensor, camera: Camera) -> torch.Tensor:
     """(B, N, 3) points in camera axes (x right, y down, depth away from the viewer)."""
     return points @ rotation_matrix(camera.euler).transpose(1, 2)

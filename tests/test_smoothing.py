@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from garmentkit.retargeting.smoothing import OneEuroFilter, WindowSmoother, gaussian_weights
-from garmentkit.retargeting.tracking import nearest_rotation
+from garmentkit.rotations import nearest_rotation
 
 
 def _smoother(sigma: float) -> WindowSmoother:

@@ -36,6 +36,10 @@ class RefineConfig:
     ``offset_size_weight`` keeps them small). These and the phase-3 cap were chosen on the annotated
     real photos of ``realdata-masks`` (docs/method.md, "Fits that follow the clothes").
 
+    ``hand_turn_to_camera``: a turned garment and the opposite turn of the camera give the same photo,
+    so the phases let the garment drift from the prediction's orientation; at the end that turn is
+    moved into the camera (``retargeting.gauge``), every pixel the same.
+
     ``restart_outside_share`` and ``restart_contact_below_pct``: when phases 1 and 2 of a photo's fit
     met its contacts (L_c below ``restart_contact_below_pct`` % of the crop) yet leave more than
     ``restart_outside_share`` of the garment's vertices outside the person mask, the camera most
@@ -74,6 +78,7 @@ class RefineConfig:
     lr_hem: float = 0.3  # Adam on the hem length's logit
     hem_range: list[float] = values_field(0.3, 1.15)  # shortest, longest factor of the length below the waist
     hem_prior_weight: float = 0.5  # keeps the length near the template's (squared log factor)
+    hand_turn_to_camera: bool = True  # the refined garment's turn from the prediction goes to the camera (retargeting.gauge)
     fit_offsets: bool = True  # phase 3 also fits smooth free per-vertex offsets (retargeting.offsets)
     lr_offsets_m: float = 5e-3  # Adam on the offsets (metres a step)
     offset_smoothness_weight: float = 1.0  # offsets' squared difference across an edge (in mean edge lengths)

@@ -31,6 +31,7 @@ from garmentkit.model.losses import SilhouettePairs
 from garmentkit.model.photo_losses import PERCENT_OF_CROP, PhotoLosses, PhotoTargets
 from garmentkit.retargeting.config import RefineConfig
 from garmentkit.retargeting.edges import EdgeEnds
+from garmentkit.retargeting.gauge import hand_turn_to_camera
 from garmentkit.retargeting.hem import HemLength
 from garmentkit.retargeting.offsets import FreeOffsets
 
@@ -220,8 +221,18 @@ class Refiner:
         with torch.no_grad():
             before = self.measure(*start(fit.features), fit.targets)
             delta, camera = heads(fit.features)
+            if cfg.enabled and cfg.hand_turn_to_camera:
+                delta, camera = self._turn_to_camera(delta, camera, fit)
         return Refinement(delta[0], camera[0], before, self.measure(delta, camera, fit.targets), iterations,
                           time.perf_counter() - began, heads, objective, refit)
+
+    def _turn_to_camera(self, delta: torch.Tensor, camera: torch.Tensor, fit: PhotoFit) -> tuple[torch.Tensor, torch.Tensor]:
+        """The refined ΔM (1, M, 3) and camera (1, 6) with the garment's turn away from the model's
+        own prediction handed to the camera (``gauge``: the photo sees the same)."""
+        template = self.losses.template
+        own_delta, _ = Heads.of(self.model)(fit.features)
+        garment, camera = hand_turn_to_camera(template + delta[0], template + own_delta[0], camera[0])
+        return (garment - template)[None], camera[None]
 
     @torch.no_grad()
     def photo_fit(self, batch: dict[str, torch.Tensor], clothing: Callable[[], dict[str, torch.Tensor]] | None = None) -> PhotoFit:

@@ -24,6 +24,7 @@ from garmentkit.retargeting.fit_workers import FitWorkers
 from garmentkit.retargeting.photo_camera import PhotoCamera
 from garmentkit.retargeting.retargeter import Retargeted, Retargeter
 from garmentkit.retargeting.smoothing import OneEuroFilter, WindowSmoother
+from garmentkit.rotations import nearest_rotation
 
 
 @dataclass
@@ -37,13 +38,6 @@ class ClipFrame:
     rgb: np.ndarray
     result: Retargeted | str
     warm: bool
-
-
-def nearest_rotation(matrix: np.ndarray) -> np.ndarray:
-    """The rotation closest to a (3, 3) matrix (an average of rotations), by SVD."""
-    u, _, vt = np.linalg.svd(matrix)
-    d = np.sign(np.linalg.det(u @ vt))
-    return u @ np.diag([1.0, 1.0, d]) @ vt
 
 
 def _values(frame: ClipFrame) -> dict[str, np.ndarray] | None:
