@@ -23,6 +23,7 @@ from garmentkit.retargeting.hem import HemLength
 from garmentkit.retargeting.offsets import FreeOffsets
 from garmentkit.retargeting.refine import Refiner
 from garmentkit.retargeting.retargeter import Retargeter
+from garmentkit.rotations import best_rotation
 
 ASTRONAUT = Path(__file__).resolve().parents[1] / "garmentkit" / "assets" / "astronaut.jpg"
 
@@ -302,3 +303,23 @@ def test_what_a_phase_does_not_train_is_computed_once_and_fits_the_same(setup, m
 def test_silhouette_pairs_every_is_a_step_count():
     with pytest.raises(ConfigError, match="refine.silhouette_pairs_every"):
         load_config(["refine.silhouette_pairs_every=0"])
+
+
+def test_the_refined_garment_keeps_the_prediction_s_orientation_and_the_photo_sees_the_same(setup):
+    """``refine.hand_turn_to_camera``: with it the refined garment is not turned against CRNet's
+    prediction (``retargeting.gauge``), and its every vertex lands on the pixel it lands on without it."""
+    retargeter, detection, arrays = setup
+    batch = as_batch({**arrays, "outside": outside_distance(detection)})
+    kept, drifted = refiner(retargeter).run(batch), refiner(retargeter, hand_turn_to_camera=False).run(batch)
+    with torch.no_grad():
+        predicted = torch.from_numpy(retargeter.template) + retargeter.model(batch["inputs"]).delta[0]
+
+    def turn_deg(delta: torch.Tensor) -> float:
+        rotation = best_rotation((torch.from_numpy(retargeter.template) + delta).double().numpy(), predicted.double().numpy())
+        return float(np.degrees(np.arccos(np.clip((np.trace(rotation) - 1) / 2, -1, 1))))
+
+    assert turn_deg(kept.delta) < 0.05 and turn_deg(drifted.delta) > 1.0  # 0.0 and 6.1 degrees here
+    size = retargeter.resolution
+    seen = garment_pixels(retargeter, drifted.delta, drifted.camera, size)
+    assert float((garment_pixels(retargeter, kept.delta, kept.camera, size) - seen).abs().max()) < 0.01 * size / 256
+    assert kept.after == pytest.approx(drifted.after, rel=1e-4, abs=1e-4)
