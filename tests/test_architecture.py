@@ -27,7 +27,7 @@ MODULE_STRING = re.compile(r"^(garmentkit(?:\.\w+)+)(?::\w+)?$")
 #: above. Units are garmentkit's subpackages and top-level modules; a module named here by its full
 #: dotted path (below ``garmentkit.``) is placed on its own.
 LAYERS: list[tuple[str, set[str]]] = [
-    ("core", {"errors", "paths", "atomic", "o3d", "geometry", "camera", "config_checks", "cache_keys",
+    ("core", {"errors", "paths", "atomic", "o3d", "geometry", "camera", "rotations", "config_checks", "cache_keys",
               "keypoint_calibration", "body2d", "metrics", "ray_cluster", "worker_processes", "adam"}),
     ("body", {"body"}),
     ("render", {"render"}),
