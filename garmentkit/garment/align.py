@@ -22,6 +22,7 @@ from scipy.sparse.linalg import spsolve
 from garmentkit.body.model import BodyModel
 from garmentkit.garment.cutting import face_edges
 from garmentkit.geometry import MeshQuery
+from garmentkit.rotations import best_rotation
 
 #: File axes -> canonical axes (Z up, facing -Y): Y-up files face +Z.
 UP_AXES = {
@@ -87,10 +88,8 @@ def _umeyama(source: np.ndarray, target: np.ndarray, scale_range: tuple[float, f
     """Least-squares similarity taking ``source`` to ``target``, scale clamped to ``scale_range``."""
     mu_s, mu_t = source.mean(axis=0), target.mean(axis=0)
     x, y = source - mu_s, target - mu_t
-    u, sigma, vt = np.linalg.svd(y.T @ x / len(x))
-    d = np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))])
-    rotation = u @ d @ vt
-    scale = float(np.trace(np.diag(sigma) @ d) / (x ** 2).sum(axis=1).mean())
+    rotation = best_rotation(source, target)
+    scale = float(np.trace(rotation.T @ (y.T @ x / len(x))) / (x ** 2).sum(axis=1).mean())
     scale = float(np.clip(scale, *scale_range))
     return Similarity(rotation, scale, mu_t - scale * rotation @ mu_s)
 

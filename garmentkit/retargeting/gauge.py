@@ -2,7 +2,7 @@
 
 A weak-perspective camera turned by Rᵀ sees a garment turned by R exactly as before, so no term of
 refinement can tell a turned garment from a turned camera, and its steps let the garment drift from
-the orientation the prediction gave it (a median 4.5 degrees, up to 12, on the T-shirt's synthetic
+the orientation the prediction gave it (a median 4.5 degrees, up to 12.5, on the T-shirt's synthetic
 development set; each degree costs 3D accuracy and tilts the garment in the viewer and the export).
 ``hand_turn_to_camera`` takes the rotation that best maps the refined garment back onto the
 prediction it started from and moves it into the camera: every pixel of the photo's fit is the same.
